@@ -1,0 +1,45 @@
+// Compile-time capacities of the flight code. Every fixed-size buffer in runtime/ is sized from
+// this one header (F Prime's config-header rule), so a reviewer sees the whole memory budget here.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace acas::config {
+
+// MLP shape limits: the paper's network is 25 -> 7 x 512 -> 9, i.e. 8 weight layers.
+inline constexpr std::size_t kMaxLayers = 8;     // weight layers (hidden + output)
+inline constexpr std::size_t kMaxWidth = 512;    // any layer's input or output count
+inline constexpr std::size_t kMaxBatch = 64;     // inputs per inference call (intruders, lockstep)
+
+// Weight blob limits.
+inline constexpr std::size_t kMaxGoldenVectors = 16;
+inline constexpr std::size_t kMaxManifestBytes = 16 * 1024;
+inline constexpr std::size_t kMaxTrustedKeys = 4;
+
+// Optimized kernels pack weights in blocks of 16 output rows x 4 inputs (see mlp/kernel.h); the
+// arena budget below holds the largest network in that layout plus per-row parameters and the
+// two ping-pong activation buffers.
+inline constexpr std::size_t kRowBlock = 16;
+inline constexpr std::size_t kColBlock = 4;
+inline constexpr std::size_t kAlignment = 64;
+
+constexpr std::size_t round_up(std::size_t value, std::size_t multiple) {
+  return (value + multiple - 1) / multiple * multiple;
+}
+
+inline constexpr std::size_t kMaxPackedWeightBytes =
+    kMaxLayers * round_up(kMaxWidth, kRowBlock) * round_up(kMaxWidth, kColBlock);
+// bias, multiplier, shift (int32 each) and output scale/offset (float) per row, per layer.
+inline constexpr std::size_t kMaxRowParamBytes =
+    kMaxLayers * 5 * 4 * round_up(kMaxWidth, kRowBlock) + kMaxLayers * 5 * kAlignment;
+inline constexpr std::size_t kActivationRowBytes = round_up(kMaxWidth, kAlignment);
+inline constexpr std::size_t kMaxActivationBytes = 2 * kMaxBatch * kActivationRowBytes;
+inline constexpr std::size_t kMaxAccumulatorBytes = kMaxBatch * kMaxWidth * 4;
+
+// Arena bytes that hold any network within the limits above; the engine checks the actual need.
+inline constexpr std::size_t kArenaBytes = kMaxPackedWeightBytes + kMaxRowParamBytes +
+                                           kMaxActivationBytes + kMaxAccumulatorBytes +
+                                           kMaxLayers * 4 * kAlignment;
+
+}  // namespace acas::config

@@ -1,0 +1,63 @@
+// The oracle: plain loops over row-major weights, slow by design and obviously right. Every
+// optimized kernel is tested bit for bit against this one.
+#include <cstring>
+
+#include "runtime/core/mlp/kernel.h"
+#include "runtime/core/mlp/kernels/kernel_registry.h"
+#include "runtime/core/mlp/requantize.h"
+
+namespace acas::mlp {
+namespace {
+
+using config::kRowBlock;
+using config::round_up;
+
+std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
+  return std::size_t{inputs} * outputs;
+}
+
+void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias) {
+  std::memcpy(weights, src.weights, weight_bytes(src.inputs, src.outputs));
+  for (std::size_t o = 0; o < round_up(src.outputs, kRowBlock); ++o) {
+    bias[o] = o < src.outputs ? src.bias[o] : 0;
+  }
+}
+
+std::int32_t dot(const PreparedLayer& layer, const std::int8_t* x, std::size_t o) {
+  const std::int8_t* w = layer.weights + o * layer.inputs;
+  std::int32_t acc = layer.bias[o];
+  for (std::size_t i = 0; i < layer.inputs; ++i) {
+    acc += std::int32_t{w[i]} * std::int32_t{x[i]};
+  }
+  return acc;
+}
+
+void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
+  const std::size_t rows = round_up(layer.outputs, kRowBlock);
+  for (std::size_t b = 0; b < batch; ++b) {
+    for (std::size_t o = 0; o < rows; ++o) {
+      y[b * y_stride + o] =
+          o < layer.outputs
+              ? requantize_relu(dot(layer, x + b * x_stride, o), layer.multiplier[o], layer.shift[o])
+              : std::int8_t{0};
+    }
+  }
+}
+
+void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
+  const std::size_t rows = round_up(layer.outputs, kRowBlock);
+  for (std::size_t b = 0; b < batch; ++b) {
+    for (std::size_t o = 0; o < rows; ++o) {
+      acc[b * acc_stride + o] = o < layer.outputs ? dot(layer, x + b * x_stride, o) : 0;
+    }
+  }
+}
+
+}  // namespace
+
+const KernelOps kReferenceKernel{KernelId::kReference, weight_bytes, prepare, hidden_layer,
+                                 output_layer};
+
+}  // namespace acas::mlp

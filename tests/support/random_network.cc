@@ -1,0 +1,86 @@
+#include "tests/support/random_network.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace acas::testing {
+namespace {
+
+// multiplier * 2^-shift ~= m, with multiplier in [2^30, 2^31) as the quantizer produces it.
+void encode_multiplier(double m, std::int32_t* multiplier, std::int32_t* shift) {
+  int exponent = 0;
+  const double mantissa = std::frexp(m, &exponent);  // m = mantissa * 2^exponent, [0.5, 1)
+  auto q = static_cast<std::int64_t>(std::llround(mantissa * double(1LL << 31)));
+  if (q == (1LL << 31)) {
+    q /= 2;
+    ++exponent;
+  }
+  *multiplier = static_cast<std::int32_t>(q);
+  *shift = std::clamp(31 - exponent, mlp::kMinShift, mlp::kMaxShift);
+}
+
+}  // namespace
+
+offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, std::uint64_t seed,
+                                       Values values) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> weight(-127, 127);
+  std::uniform_int_distribution<int> extreme(0, 1);
+  std::uniform_real_distribution<double> spread(-2.0, 2.0);
+  offline::QuantizedModel model;
+  const std::uint16_t in = dims.front();
+  model.input_lo.assign(in, -1.0F);
+  model.input_hi.assign(in, 1.0F);
+  model.input_mean.assign(in, 0.0F);
+  model.input_range.assign(in, 1.0F);
+  model.input_scale = 1.0F / 127.0F;
+  for (std::size_t l = 0; l + 1 < dims.size(); ++l) {
+    offline::QuantizedLayer layer;
+    layer.inputs = dims[l];
+    layer.outputs = dims[l + 1];
+    const bool hidden = l + 2 < dims.size();
+    layer.weights.resize(std::size_t{layer.inputs} * layer.outputs);
+    for (auto& w : layer.weights) {
+      w = static_cast<std::int8_t>(values == Values::kSaturating ? (extreme(rng) ? 127 : -127)
+                                                                 : weight(rng));
+    }
+    // A typical accumulator is about sqrt(inputs) * 73 * 73 (uniform int8 has sd 73).
+    const double acc_sd = std::sqrt(double(layer.inputs)) * 73.0 * 73.0;
+    std::uniform_int_distribution<std::int32_t> bias(
+        values == Values::kSaturating ? -mlp::kMaxAbsBias : -static_cast<std::int32_t>(acc_sd),
+        values == Values::kSaturating ? mlp::kMaxAbsBias : static_cast<std::int32_t>(acc_sd));
+    for (std::uint16_t o = 0; o < layer.outputs; ++o) {
+      layer.bias.push_back(bias(rng));
+      if (hidden) {
+        std::int32_t multiplier = 0;
+        std::int32_t shift = 0;
+        const double m = values == Values::kSaturating ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
+                                                       : 64.0 / acc_sd * std::exp2(spread(rng));
+        encode_multiplier(m, &multiplier, &shift);
+        layer.multiplier.push_back(multiplier);
+        layer.shift.push_back(shift);
+      } else {
+        layer.out_scale.push_back(static_cast<float>(1.0 / acc_sd));
+        layer.out_offset.push_back(0.0F);
+      }
+    }
+    model.layers.push_back(std::move(layer));
+  }
+  return model;
+}
+
+std::vector<std::int8_t> random_inputs(std::size_t batch, std::size_t width, std::uint64_t seed,
+                                       bool nonnegative, Values values) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> value(nonnegative ? 0 : -127, 127);
+  std::uniform_int_distribution<int> extreme(0, 1);
+  std::vector<std::int8_t> x(batch * width);
+  for (auto& v : x) {
+    const int lowest = nonnegative ? 0 : -127;
+    v = static_cast<std::int8_t>(values == Values::kSaturating ? (extreme(rng) ? 127 : lowest)
+                                                               : value(rng));
+  }
+  return x;
+}
+
+}  // namespace acas::testing

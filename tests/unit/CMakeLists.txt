@@ -1,0 +1,5 @@
+add_subdirectory(mlp)
+add_subdirectory(blob)
+if(ACAS_BUILD_OFFLINE)
+  add_subdirectory(offline)
+endif()

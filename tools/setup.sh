@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs everything the build, the tests, the demo and the aarch64 cross-build need, from
+# Debian 12's apt repositories. Idempotent: packages already present are left as they are, and
+# apt-get update runs only when something is missing.
+set -euo pipefail
+
+if [ "$(id -u)" -ne 0 ]; then
+  SUDO=sudo
+  command -v sudo >/dev/null || { echo "setup.sh: not root and sudo not found; run as root" >&2; exit 1; }
+else
+  SUDO=
+fi
+
+host_packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  clang-format clang-tidy
+  libeigen3-dev libsodium-dev nlohmann-json3-dev libcli11-dev
+  libgtest-dev libgmock-dev googletest libbenchmark-dev
+  g++-aarch64-linux-gnu qemu-user-static
+)
+# The flight computer is aarch64: its binaries link libsodium statically from Debian's arm64 build.
+arm64_packages=(libsodium-dev:arm64)
+
+if ! dpkg --print-foreign-architectures | grep -qx arm64; then
+  $SUDO dpkg --add-architecture arm64
+  need_update=1
+fi
+
+missing=()
+for p in "${host_packages[@]}" "${arm64_packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+
+if [ ${#missing[@]} -gt 0 ] || [ -n "${need_update:-}" ]; then
+  $SUDO apt-get update -q
+fi
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup.sh: installing ${missing[*]}"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "setup.sh: all packages present"
+fi
