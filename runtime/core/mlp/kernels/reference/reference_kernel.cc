@@ -4,6 +4,7 @@
 
 #include "runtime/core/mlp/kernel.h"
 #include "runtime/core/mlp/kernels/kernel_registry.h"
+#include "runtime/core/mlp/kernels/packed_layout.h"
 #include "runtime/core/mlp/requantize.h"
 
 namespace acas::mlp {
@@ -18,9 +19,7 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
 
 void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias) {
   std::memcpy(weights, src.weights, weight_bytes(src.inputs, src.outputs));
-  for (std::size_t o = 0; o < round_up(src.outputs, kRowBlock); ++o) {
-    bias[o] = o < src.outputs ? src.bias[o] : 0;
-  }
+  packed::copy_bias(src, bias);
 }
 
 std::int32_t dot(const PreparedLayer& layer, const std::int8_t* x, std::size_t o) {

@@ -1,0 +1,56 @@
+// The weight layout every optimized kernel reads: blocks of kRowBlock (16) output rows by
+// kColBlock (4) consecutive inputs, 64 bytes each, row-block major:
+//
+//   block (rb, g) at byte (rb * groups + g) * 64, groups = ceil(inputs / 4)
+//   byte r * 4 + k of a block = W[rb * 16 + r][g * 4 + k], zero past the matrix edge
+//
+// One block is exactly one AVX-512 register (16 int32 lanes of 4 int8 products for vpdpbusd),
+// two AVX2 registers, or four NEON registers (4 lanes of 4 for sdot), so all of them stream the
+// weights once, in order, with a broadcast of 4 input bytes per group.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "runtime/core/config/capacities.h"
+#include "runtime/core/mlp/model_view.h"
+
+namespace acas::mlp::packed {
+
+using config::kColBlock;
+using config::kRowBlock;
+
+inline constexpr std::size_t kBlockBytes = kRowBlock * kColBlock;
+
+inline std::size_t groups(std::uint16_t inputs) { return config::round_up(inputs, kColBlock) / kColBlock; }
+inline std::size_t row_blocks(std::uint16_t outputs) {
+  return config::round_up(outputs, kRowBlock) / kRowBlock;
+}
+
+inline std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
+  return row_blocks(outputs) * groups(inputs) * kBlockBytes;
+}
+
+inline void pack_weights(const LayerView& src, std::int8_t* dst) {
+  std::memset(dst, 0, weight_bytes(src.inputs, src.outputs));
+  const std::size_t n_groups = groups(src.inputs);
+  for (std::size_t o = 0; o < src.outputs; ++o) {
+    const std::size_t rb = o / kRowBlock;
+    const std::size_t r = o % kRowBlock;
+    for (std::size_t i = 0; i < src.inputs; ++i) {
+      const std::size_t g = i / kColBlock;
+      dst[(rb * n_groups + g) * kBlockBytes + r * kColBlock + i % kColBlock] =
+          src.weights[o * src.inputs + i];
+    }
+  }
+}
+
+// Biases padded with zeros to whole row blocks.
+inline void copy_bias(const LayerView& src, std::int32_t* dst) {
+  for (std::size_t o = 0; o < config::round_up(src.outputs, kRowBlock); ++o) {
+    dst[o] = o < src.outputs ? src.bias[o] : 0;
+  }
+}
+
+}  // namespace acas::mlp::packed
