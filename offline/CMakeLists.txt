@@ -1,4 +1,5 @@
 # The offline toolchain: exceptions allowed, caught at the CLI boundary. One library per part.
+add_subdirectory(common)
 add_subdirectory(model)
 add_subdirectory(quantize)
 add_subdirectory(nnet)

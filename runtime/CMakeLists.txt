@@ -29,7 +29,6 @@ target_include_directories(acas_mlp PUBLIC ${PROJECT_SOURCE_DIR})
 acas_runtime_target(acas_mlp)
 
 # --- blob: verifier and loader of signed weight blobs --------------------------------------------
-if(FALSE)
 add_library(acas_blob STATIC
   core/blob/crc32c.cc
   core/blob/blob_format.cc
@@ -38,4 +37,3 @@ add_library(acas_blob STATIC
 target_include_directories(acas_blob PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(acas_blob PUBLIC acas_mlp acas_sodium)
 acas_runtime_target(acas_blob)
-endif()

@@ -4,3 +4,4 @@ target_link_libraries(acas_test_support PUBLIC acas_quantize acas_mlp)
 acas_project_target(acas_test_support)
 
 add_subdirectory(unit)
+add_subdirectory(integration)

@@ -1,1 +1,4 @@
-# blob tests
+acas_add_test(blob_loader_test
+  SOURCES blob_loader_test.cc
+  LIBS acas_blob acas_export acas_test_support
+  LABELS blob)

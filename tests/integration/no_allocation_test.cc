@@ -1,0 +1,178 @@
+// After a blob is armed, inference never touches the heap: every heap entry point of this test
+// binary (global operator new/delete in all forms and the malloc family) is replaced by a
+// counting version, and any call while the trap is set fails the test.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <random>
+#include <vector>
+
+#include "offline/export/blob_writer.h"
+#include "runtime/core/blob/blob_loader.h"
+#include "runtime/core/mlp/dispatch.h"
+#include "tests/support/random_network.h"
+
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
+
+namespace {
+
+std::atomic<bool> g_trap{false};
+std::atomic<long> g_trapped_calls{0};
+
+void note_call() {
+  if (g_trap.load(std::memory_order_relaxed)) {
+    g_trapped_calls.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void* checked(void* p) {
+  if (p == nullptr) {
+    throw std::bad_alloc();
+  }
+  return p;
+}
+
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t n) {
+  note_call();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  note_call();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  note_call();
+  return __libc_realloc(p, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) {
+  note_call();
+  return __libc_memalign(alignment, n);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  note_call();
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  note_call();
+  *out = __libc_memalign(alignment, n);
+  return *out == nullptr ? ENOMEM : 0;
+}
+void free(void* p) {
+  note_call();
+  __libc_free(p);
+}
+}
+
+void* operator new(std::size_t n) { return checked(malloc(n)); }
+void* operator new[](std::size_t n) { return checked(malloc(n)); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return malloc(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return malloc(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  return checked(aligned_alloc(static_cast<std::size_t>(a), n));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return checked(aligned_alloc(static_cast<std::size_t>(a), n));
+}
+void operator delete(void* p) noexcept { free(p); }
+void operator delete[](void* p) noexcept { free(p); }
+void operator delete(void* p, std::size_t) noexcept { free(p); }
+void operator delete[](void* p, std::size_t) noexcept { free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { free(p); }
+
+namespace acas {
+namespace {
+
+struct Trap {
+  Trap() {
+    g_trapped_calls = 0;
+    g_trap = true;
+  }
+  ~Trap() { g_trap = false; }
+};
+
+TEST(NoAllocation, TheTrapSeesAllocations) {
+  long seen = 0;
+  {
+    Trap trap;
+    auto* p = new int(3);
+    delete p;
+    void* q = std::malloc(8);
+    std::free(q);
+    seen = g_trapped_calls.load();
+  }
+  EXPECT_EQ(seen, 4);
+}
+
+void run_armed(const std::vector<std::uint16_t>& dims, std::size_t inferences) {
+  const offline::SigningKey key = offline::generate_signing_key();
+  const offline::QuantizedModel model = testing::random_network(dims, 11);
+  offline::BlobContents contents;
+  contents.model = &model;
+  contents.golden_inputs.assign(2 * dims.front(), 0.25F);
+  contents.manifest_json = "{}";
+  const std::vector<std::uint8_t> bytes = offline::write_blob(contents, key);
+  blob::TrustedKeys trusted;
+  trusted.keys[0] = key.public_key;
+  trusted.count = 1;
+  const mlp::KernelOps* kernel = nullptr;
+  ASSERT_EQ(mlp::select_kernel(std::getenv("ACAS_KERNEL"), mlp::detect_cpu_features(), &kernel),
+            mlp::DispatchStatus::kOk);
+  std::vector<std::byte> arena(config::kArenaBytes);
+  blob::Loader loader;
+  ASSERT_EQ(loader.load(bytes, trusted, blob::kAnyObservation, *kernel, arena), blob::BlobStatus::kOk);
+  ASSERT_EQ(loader.state(), blob::LoaderState::kArmed);
+
+  // Inputs and outputs are prepared before the trap: the caller's buffers, like the flight
+  // binary's static ones.
+  std::vector<float> inputs(config::kMaxBatch * dims.front());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> value(-1.5F, 1.5F);
+  for (float& v : inputs) {
+    v = value(rng);
+  }
+  std::vector<float> q(config::kMaxBatch * dims.back());
+  mlp::Engine& engine = loader.engine();
+  std::size_t done = 0;
+  std::size_t failures = 0;
+  std::uint32_t advisory_sum = 0;
+  {
+    Trap trap;
+    for (std::size_t call = 0; done < inferences; ++call) {
+      const std::size_t batch = call % 4 == 3 ? 32 : 1;  // both kernel paths
+      const std::size_t offset = (call * 7) % (config::kMaxBatch - batch + 1);
+      const std::span<const float> in(&inputs[offset * dims.front()], batch * dims.front());
+      failures += engine.infer(in, batch, q) == mlp::EngineStatus::kOk ? 0 : 1;
+      advisory_sum += mlp::select_output(std::span<const float>(q.data(), dims.back()), engine.rule());
+      done += batch;
+    }
+  }
+  EXPECT_EQ(g_trapped_calls.load(), 0) << "heap calls after arming";
+  EXPECT_EQ(failures, 0U);
+  EXPECT_GE(done, inferences);
+  ::testing::Test::RecordProperty("inferences", static_cast<int>(done));
+  ::testing::Test::RecordProperty("kernel", mlp::to_string(kernel->id));
+  EXPECT_LT(advisory_sum, done * dims.back());  // keeps the loop's work observable
+}
+
+TEST(NoAllocation, HundredThousandInferencesAfterArming) { run_armed({25, 64, 64, 64, 9}, 100000); }
+
+TEST(NoAllocation, PaperShapeAfterArming) {
+  run_armed({25, 512, 512, 512, 512, 512, 512, 512, 9}, 2000);
+}
+
+}  // namespace
+}  // namespace acas
