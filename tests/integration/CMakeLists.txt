@@ -5,4 +5,9 @@ if(NOT ACAS_SANITIZE)
     SOURCES no_allocation_test.cc
     LIBS acas_blob acas_export acas_test_support
     LABELS alloc)
+  if(ACAS_STATIC_LINK)
+    target_compile_definitions(no_allocation_test PRIVATE ACAS_WRAP_HEAP=1)
+    target_link_options(no_allocation_test PRIVATE
+      -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=memalign,--wrap=aligned_alloc,--wrap=posix_memalign)
+  endif()
 endif()

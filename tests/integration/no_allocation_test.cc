@@ -14,12 +14,24 @@
 #include "runtime/core/mlp/dispatch.h"
 #include "tests/support/random_network.h"
 
+// A dynamically linked binary replaces the malloc family by defining it (glibc supports that
+// interposition) and forwards to glibc's internal entry points. A static binary cannot: static
+// glibc defines malloc in the same object as those entry points, so there the linker redirects
+// every reference instead (--wrap, see CMakeLists.txt), including libc's own.
+#if defined(ACAS_WRAP_HEAP)
+#define HEAP_HOOK(name) __wrap_##name
+#define HEAP_REAL(name) __real_##name
+#else
+#define HEAP_HOOK(name) name
+#define HEAP_REAL(name) __libc_##name
+#endif
+
 extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
+void* HEAP_REAL(malloc)(std::size_t);
+void* HEAP_REAL(calloc)(std::size_t, std::size_t);
+void* HEAP_REAL(realloc)(void*, std::size_t);
+void* HEAP_REAL(memalign)(std::size_t, std::size_t);
+void HEAP_REAL(free)(void*);
 }
 
 namespace {
@@ -43,55 +55,55 @@ void* checked(void* p) {
 }  // namespace
 
 extern "C" {
-void* malloc(std::size_t n) {
+void* HEAP_HOOK(malloc)(std::size_t n) {
   note_call();
-  return __libc_malloc(n);
+  return HEAP_REAL(malloc)(n);
 }
-void* calloc(std::size_t n, std::size_t size) {
+void* HEAP_HOOK(calloc)(std::size_t n, std::size_t size) {
   note_call();
-  return __libc_calloc(n, size);
+  return HEAP_REAL(calloc)(n, size);
 }
-void* realloc(void* p, std::size_t n) {
+void* HEAP_HOOK(realloc)(void* p, std::size_t n) {
   note_call();
-  return __libc_realloc(p, n);
+  return HEAP_REAL(realloc)(p, n);
 }
-void* memalign(std::size_t alignment, std::size_t n) {
+void* HEAP_HOOK(memalign)(std::size_t alignment, std::size_t n) {
   note_call();
-  return __libc_memalign(alignment, n);
+  return HEAP_REAL(memalign)(alignment, n);
 }
-void* aligned_alloc(std::size_t alignment, std::size_t n) {
+void* HEAP_HOOK(aligned_alloc)(std::size_t alignment, std::size_t n) {
   note_call();
-  return __libc_memalign(alignment, n);
+  return HEAP_REAL(memalign)(alignment, n);
 }
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+int HEAP_HOOK(posix_memalign)(void** out, std::size_t alignment, std::size_t n) {
   note_call();
-  *out = __libc_memalign(alignment, n);
+  *out = HEAP_REAL(memalign)(alignment, n);
   return *out == nullptr ? ENOMEM : 0;
 }
-void free(void* p) {
+void HEAP_HOOK(free)(void* p) {
   note_call();
-  __libc_free(p);
+  HEAP_REAL(free)(p);
 }
 }
 
-void* operator new(std::size_t n) { return checked(malloc(n)); }
-void* operator new[](std::size_t n) { return checked(malloc(n)); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return malloc(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return malloc(n); }
+void* operator new(std::size_t n) { return checked(HEAP_HOOK(malloc)(n)); }
+void* operator new[](std::size_t n) { return checked(HEAP_HOOK(malloc)(n)); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return HEAP_HOOK(malloc)(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return HEAP_HOOK(malloc)(n); }
 void* operator new(std::size_t n, std::align_val_t a) {
-  return checked(aligned_alloc(static_cast<std::size_t>(a), n));
+  return checked(HEAP_HOOK(aligned_alloc)(static_cast<std::size_t>(a), n));
 }
 void* operator new[](std::size_t n, std::align_val_t a) {
-  return checked(aligned_alloc(static_cast<std::size_t>(a), n));
+  return checked(HEAP_HOOK(aligned_alloc)(static_cast<std::size_t>(a), n));
 }
-void operator delete(void* p) noexcept { free(p); }
-void operator delete[](void* p) noexcept { free(p); }
-void operator delete(void* p, std::size_t) noexcept { free(p); }
-void operator delete[](void* p, std::size_t) noexcept { free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { free(p); }
+void operator delete(void* p) noexcept { HEAP_HOOK(free)(p); }
+void operator delete[](void* p) noexcept { HEAP_HOOK(free)(p); }
+void operator delete(void* p, std::size_t) noexcept { HEAP_HOOK(free)(p); }
+void operator delete[](void* p, std::size_t) noexcept { HEAP_HOOK(free)(p); }
+void operator delete(void* p, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
 
 namespace acas {
 namespace {

@@ -1,1 +1,21 @@
-# the acas CLI
+# The git commit recorded in blob manifests, as of configure time ("unknown" outside a checkout).
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  OUTPUT_VARIABLE ACAS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+  ERROR_QUIET RESULT_VARIABLE git_result)
+if(NOT git_result EQUAL 0)
+  set(ACAS_GIT_COMMIT unknown)
+endif()
+configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tools/acas/build_info.h @ONLY)
+
+add_executable(acas
+  main.cc
+  cli_support.cc
+  keygen_command.cc
+  import_nnet_command.cc
+  export_command.cc
+  blob_command.cc)
+target_include_directories(acas PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(acas PRIVATE acas_export acas_quantize acas_nnet acas_model acas_blob
+  acas_offline_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+acas_project_target(acas)

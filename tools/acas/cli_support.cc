@@ -1,0 +1,55 @@
+#include "tools/acas/cli_support.h"
+
+#include <cstdlib>
+#include <stdexcept>
+
+#include "offline/common/atomic_file.h"
+#include "offline/export/signing_key.h"
+#include "runtime/core/mlp/dispatch.h"
+
+namespace acas::cli {
+
+const mlp::KernelOps& choose_kernel(const std::string& flag) {
+  const char* env = std::getenv("ACAS_KERNEL");
+  const std::string forced = !flag.empty() ? flag : (env != nullptr ? env : "");
+  const mlp::KernelOps* ops = nullptr;
+  const mlp::DispatchStatus status =
+      mlp::select_kernel(forced.c_str(), mlp::detect_cpu_features(), &ops);
+  if (status != mlp::DispatchStatus::kOk) {
+    throw std::runtime_error("kernel '" + forced + "' (" + (flag.empty() ? "ACAS_KERNEL" : "--kernel") +
+                             "): " + mlp::to_string(status));
+  }
+  return *ops;
+}
+
+ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
+                   const mlp::KernelOps& kernel) {
+  ArmedBlob armed;
+  armed.bytes = offline::read_file(blob_path);
+  blob::TrustedKeys trusted;
+  trusted.keys[0] = offline::read_public_key(pubkey_path);
+  trusted.count = 1;
+  armed.arena.resize(config::kArenaBytes);
+  const blob::BlobStatus status = armed.loader->load(armed.bytes, trusted, blob::kAnyObservation,
+                                                     kernel, armed.arena);
+  if (status != blob::BlobStatus::kOk) {
+    std::string reason = blob::to_string(status);
+    if (status == blob::BlobStatus::kModelInvalid) {
+      reason += std::string(" (") + mlp::to_string(armed.loader->engine_status()) + ")";
+    }
+    throw std::runtime_error(blob_path + ": rejected: " + reason);
+  }
+  return armed;
+}
+
+std::string hex(std::span<const std::uint8_t> bytes) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (const std::uint8_t b : bytes) {
+    out += digits[b >> 4];
+    out += digits[b & 15];
+  }
+  return out;
+}
+
+}  // namespace acas::cli

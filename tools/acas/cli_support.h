@@ -1,0 +1,29 @@
+// Pieces every `acas` subcommand shares: kernel choice, loading a blob into an armed engine.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/core/blob/blob_loader.h"
+#include "runtime/core/mlp/kernel.h"
+
+namespace acas::cli {
+
+// --kernel NAME, else the ACAS_KERNEL environment variable, else the fastest this CPU runs.
+const mlp::KernelOps& choose_kernel(const std::string& flag);
+
+// Reads, verifies and arms a blob under one trusted public key; throws with the loader's status
+// name on any failure. The loader (and its arena) live as long as the returned object.
+struct ArmedBlob {
+  std::vector<std::uint8_t> bytes;
+  std::vector<std::byte> arena;
+  std::unique_ptr<blob::Loader> loader = std::make_unique<blob::Loader>();
+};
+ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
+                   const mlp::KernelOps& kernel);
+
+std::string hex(std::span<const std::uint8_t> bytes);
+
+}  // namespace acas::cli

@@ -1,0 +1,13 @@
+// Each file *_command.cc adds one group of subcommands to the `acas` program.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace acas::cli {
+
+void add_keygen_command(CLI::App& app);
+void add_import_nnet_command(CLI::App& app);
+void add_export_command(CLI::App& app);
+void add_blob_commands(CLI::App& app);
+
+}  // namespace acas::cli

@@ -1,0 +1,26 @@
+// `acas`: the offline toolchain's command line. Every failure ends here as one line on stderr
+// and a non-zero exit; nothing is written that a failure would leave half done.
+#include <CLI/CLI.hpp>
+
+#include <exception>
+#include <iostream>
+
+#include "tools/acas/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"acas: train, quantize, sign and inspect ACAS weight blobs"};
+  app.require_subcommand(1);
+  acas::cli::add_keygen_command(app);
+  acas::cli::add_import_nnet_command(app);
+  acas::cli::add_export_command(app);
+  acas::cli::add_blob_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "acas: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
