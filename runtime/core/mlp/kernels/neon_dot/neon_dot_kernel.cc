@@ -1,0 +1,205 @@
+// Armv8.2-A dot-product kernel (SDOT, FEAT_DotProd): compiled with -march=armv8.2-a+dotprod and
+// only called after dispatch has seen HWCAP_ASIMDDP. Design note: README.md here.
+//
+// A 64-byte block of the packed layout (kernels/packed_layout.h) is four registers w[j]; lane i
+// of w[j] is row 4j+i's four weights of the group. SDOT by element multiplies each lane's four
+// int8 weights with the group's four int8 inputs (one 32-bit lane of a 16-byte input load) and
+// adds the four products to that lane's int32 accumulator: one instruction per 4 rows x 4 inputs.
+// Signed x signed, so no bias correction; |W x + b| < 2^25 fits int32, so every partial sum is
+// exact and the result is the reference's accumulator bit for bit, whatever the summation order.
+#include <arm_neon.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "runtime/core/config/capacities.h"
+#include "runtime/core/mlp/kernel.h"
+#include "runtime/core/mlp/kernels/kernel_registry.h"
+#include "runtime/core/mlp/kernels/neon/neon_common.h"
+#include "runtime/core/mlp/kernels/packed_layout.h"
+
+#if !defined(__ARM_FEATURE_DOTPROD)
+#error "needs the dot-product extension: -march=armv8.2-a+dotprod (runtime/CMakeLists.txt)"
+#endif
+
+namespace acas::mlp {
+namespace {
+
+using config::kRowBlock;
+using packed::kBlockBytes;
+
+// Batch rows that share each loaded weight block: 4 rows x 4 accumulators = 16 registers, plus
+// 4 for the block and 4 for the inputs, within the 32 vector registers without spilling.
+constexpr std::size_t kTileRows = 4;
+
+struct Tile {
+  const std::int8_t* weights;  // block (rb, 0); the row block's groups follow contiguously
+  std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
+  const std::int8_t* x;        // first input row of the tile
+  std::size_t x_stride;
+};
+
+// Accumulators of one batch row: acc[j] lanes are rows 4j..4j+3 of the row block. A tile of one
+// row (batch 1, or the last row of an odd batch) has only these four dependency chains, each
+// fed every group, so it gets a second set (odd groups go there) to keep the SDOT pipeline full.
+template <std::size_t kRows>
+struct Accumulators {
+  static constexpr bool kSplit = kRows == 1;
+  int32x4_t acc[kRows][4];
+  int32x4_t odd[4];  // used only when kSplit
+};
+
+// One group g, already in lane kLane of `four[r]` for each tile row. kOdd selects the second
+// accumulator set of a one-row tile.
+template <std::size_t kRows, int kLane, bool kOdd>
+void group_lane(const std::int8_t* w, const int8x16_t (&four)[kRows], Accumulators<kRows>& a) {
+  for (std::size_t j = 0; j < 4; ++j) {
+    const int8x16_t wj = vld1q_s8(w + j * 16);
+    for (std::size_t r = 0; r < kRows; ++r) {
+      if constexpr (Accumulators<kRows>::kSplit && kOdd) {
+        a.odd[j] = vdotq_laneq_s32(a.odd[j], wj, four[r], kLane);
+      } else {
+        a.acc[r][j] = vdotq_laneq_s32(a.acc[r][j], wj, four[r], kLane);
+      }
+    }
+  }
+}
+
+// out[r][j] = bias + W x for rows 4j..4j+3 of the row block, batch row r of the tile.
+template <std::size_t kRows>
+void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]) {
+  Accumulators<kRows> a;
+  for (std::size_t j = 0; j < 4; ++j) {
+    const int32x4_t b = vld1q_s32(bias + j * 4);
+    for (std::size_t r = 0; r < kRows; ++r) {
+      a.acc[r][j] = b;
+    }
+    a.odd[j] = vdupq_n_s32(0);
+  }
+  const std::int8_t* w = t.weights;
+  std::size_t g = 0;
+  // Four groups per 16-byte input load; the load stays inside the round_up(inputs, 4) bytes the
+  // contract lets a kernel read, because all four groups exist.
+  for (; g + 4 <= t.groups; g += 4) {
+    int8x16_t four[kRows];
+    for (std::size_t r = 0; r < kRows; ++r) {
+      four[r] = vld1q_s8(t.x + r * t.x_stride + g * 4);
+    }
+    group_lane<kRows, 0, false>(w, four, a);
+    group_lane<kRows, 1, true>(w + kBlockBytes, four, a);
+    group_lane<kRows, 2, false>(w + 2 * kBlockBytes, four, a);
+    group_lane<kRows, 3, true>(w + 3 * kBlockBytes, four, a);
+    w += 4 * kBlockBytes;
+  }
+  // At most three groups left: 4 input bytes each, put in lane 0 (memcpy: int8 rows, any
+  // alignment).
+  for (; g < t.groups; ++g) {
+    int8x16_t four[kRows];
+    for (std::size_t r = 0; r < kRows; ++r) {
+      std::int32_t bytes = 0;
+      std::memcpy(&bytes, t.x + r * t.x_stride + g * 4, sizeof bytes);
+      four[r] = vreinterpretq_s8_s32(vdupq_n_s32(bytes));
+    }
+    group_lane<kRows, 0, false>(w, four, a);
+    w += kBlockBytes;
+  }
+  for (std::size_t r = 0; r < kRows; ++r) {
+    for (std::size_t j = 0; j < 4; ++j) {
+      out[r][j] = Accumulators<kRows>::kSplit ? vaddq_s32(a.acc[r][j], a.odd[j]) : a.acc[r][j];
+    }
+  }
+}
+
+template <std::size_t kRows>
+void hidden_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::int8_t* y,
+                 std::size_t y_stride) {
+  int32x4_t acc[kRows][4];
+  dot_tile<kRows>(t, layer.bias + rb * kRowBlock, acc);
+  for (std::size_t r = 0; r < kRows; ++r) {
+    neon::requantize_store16(acc[r][0], acc[r][1], acc[r][2], acc[r][3],
+                             layer.multiplier + rb * kRowBlock, layer.shift + rb * kRowBlock,
+                             y + r * y_stride + rb * kRowBlock);
+  }
+}
+
+template <std::size_t kRows>
+void output_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::int32_t* acc,
+                 std::size_t acc_stride) {
+  int32x4_t sums[kRows][4];
+  dot_tile<kRows>(t, layer.bias + rb * kRowBlock, sums);
+  for (std::size_t r = 0; r < kRows; ++r) {
+    for (std::size_t j = 0; j < 4; ++j) {
+      vst1q_s32(acc + r * acc_stride + rb * kRowBlock + j * 4, sums[r][j]);
+    }
+  }
+}
+
+// Row block outer, batch tiles inner: one row block's weights (at most 8 KiB) stay in L1 while
+// every batch row passes over them. Bounds: row_blocks <= kMaxWidth / 16 and groups <=
+// kMaxWidth / 4 (the engine validated the widths), batch <= kMaxBatch (Engine::check_call).
+// The 0..3 rows left after the full tiles get a tile of their own size.
+void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
+  const std::size_t n_groups = packed::groups(layer.inputs);
+  const std::size_t blocks = packed::row_blocks(layer.outputs);
+  for (std::size_t rb = 0; rb < blocks; ++rb) {
+    const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
+    std::size_t b = 0;
+    for (; b + kTileRows <= batch; b += kTileRows) {
+      hidden_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb,
+                             y + b * y_stride, y_stride);
+    }
+    const Tile rest{w, n_groups, x + b * x_stride, x_stride};
+    switch (batch - b) {
+      case 3:
+        hidden_tile<3>(rest, layer, rb, y + b * y_stride, y_stride);
+        break;
+      case 2:
+        hidden_tile<2>(rest, layer, rb, y + b * y_stride, y_stride);
+        break;
+      case 1:
+        hidden_tile<1>(rest, layer, rb, y + b * y_stride, y_stride);
+        break;
+      default:
+        break;  // 0: the batch was a multiple of the tile
+    }
+  }
+}
+
+void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
+  const std::size_t n_groups = packed::groups(layer.inputs);
+  const std::size_t blocks = packed::row_blocks(layer.outputs);
+  for (std::size_t rb = 0; rb < blocks; ++rb) {
+    const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
+    std::size_t b = 0;
+    for (; b + kTileRows <= batch; b += kTileRows) {
+      output_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb,
+                             acc + b * acc_stride, acc_stride);
+    }
+    const Tile rest{w, n_groups, x + b * x_stride, x_stride};
+    switch (batch - b) {
+      case 3:
+        output_tile<3>(rest, layer, rb, acc + b * acc_stride, acc_stride);
+        break;
+      case 2:
+        output_tile<2>(rest, layer, rb, acc + b * acc_stride, acc_stride);
+        break;
+      case 1:
+        output_tile<1>(rest, layer, rb, acc + b * acc_stride, acc_stride);
+        break;
+      default:
+        break;  // 0: the batch was a multiple of the tile
+    }
+  }
+}
+
+}  // namespace
+
+// Same packed layout as the baseline kernel, so its prepare (compiled for the baseline, see
+// neon/neon_common.h) is used unchanged.
+const KernelOps kNeonDotKernel{KernelId::kNeonDot, neon::weight_bytes, neon::prepare, hidden_layer,
+                               output_layer};
+
+}  // namespace acas::mlp
