@@ -1,7 +1,6 @@
 #include "offline/export/signing_key.h"
 
 #include <sodium.h>
-#include <sys/stat.h>
 
 #include <stdexcept>
 #include <string>
@@ -59,10 +58,7 @@ void write_key_files(const SigningKey& key, const std::filesystem::path& prefix)
                              " exists; refusing to overwrite a signing key (choose another -o)");
   }
   write_file_atomically(pub, to_hex(key.public_key.bytes));
-  write_file_atomically(secret, to_hex(key.secret));
-  if (::chmod(secret.c_str(), 0600) != 0) {
-    throw std::runtime_error("cannot restrict permissions of " + secret.string());
-  }
+  write_file_atomically(secret, to_hex(key.secret), 0600);
 }
 
 SigningKey read_signing_key(const std::filesystem::path& path) {

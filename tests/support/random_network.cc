@@ -3,23 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "offline/quantize/fixed_point.h"
+
 namespace acas::testing {
-namespace {
-
-// multiplier * 2^-shift ~= m, with multiplier in [2^30, 2^31) as the quantizer produces it.
-void encode_multiplier(double m, std::int32_t* multiplier, std::int32_t* shift) {
-  int exponent = 0;
-  const double mantissa = std::frexp(m, &exponent);  // m = mantissa * 2^exponent, [0.5, 1)
-  auto q = static_cast<std::int64_t>(std::llround(mantissa * double(1LL << 31)));
-  if (q == (1LL << 31)) {
-    q /= 2;
-    ++exponent;
-  }
-  *multiplier = static_cast<std::int32_t>(q);
-  *shift = std::clamp(31 - exponent, mlp::kMinShift, mlp::kMaxShift);
-}
-
-}  // namespace
 
 offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, std::uint64_t seed,
                                        Values values) {
@@ -52,13 +38,11 @@ offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, s
     for (std::uint16_t o = 0; o < layer.outputs; ++o) {
       layer.bias.push_back(bias(rng));
       if (hidden) {
-        std::int32_t multiplier = 0;
-        std::int32_t shift = 0;
         const double m = values == Values::kSaturating ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
                                                        : 64.0 / acc_sd * std::exp2(spread(rng));
-        encode_multiplier(m, &multiplier, &shift);
-        layer.multiplier.push_back(multiplier);
-        layer.shift.push_back(shift);
+        const offline::FixedMultiplier fixed = offline::encode_multiplier(m);
+        layer.multiplier.push_back(fixed.multiplier);
+        layer.shift.push_back(fixed.shift);
       } else {
         layer.out_scale.push_back(static_cast<float>(1.0 / acc_sd));
         layer.out_offset.push_back(0.0F);

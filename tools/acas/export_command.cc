@@ -125,7 +125,7 @@ void run_export(const ExportArgs& a) {
       {"golden", {{"count", golden}, {"from", "first rows of the check set"}}}};
   contents.manifest_json = manifest.dump();
   const std::vector<std::uint8_t> bytes = offline::write_blob(contents, key);
-  offline::write_file_atomically(a.output, bytes);
+  offline::write_file_atomically(a.output, std::as_bytes(std::span(bytes)));
 
   std::cout << std::setprecision(6) << "quantized " << a.model << " on " << calibration.cols()
             << " calibration inputs\n"

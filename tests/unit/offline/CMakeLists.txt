@@ -1,1 +1,21 @@
-# offline tests
+# Offline toolchain: float model, NNet import, post-training quantization.
+set(ACAS_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
+
+acas_add_test(offline_model_test
+  SOURCES float_mlp_test.cc float_model_file_test.cc
+  LIBS acas_model
+  LABELS offline)
+
+acas_add_test(offline_nnet_test
+  SOURCES nnet_reader_test.cc
+  LIBS acas_nnet
+  LABELS offline)
+target_compile_definitions(offline_nnet_test PRIVATE
+  ACAS_TEST_DATA_DIR="${ACAS_TEST_DATA_DIR}")
+
+acas_add_test(offline_quantize_test
+  SOURCES quantize_test.cc quantize_accuracy_test.cc
+  LIBS acas_quantize acas_nnet acas_test_support
+  LABELS offline)
+target_compile_definitions(offline_quantize_test PRIVATE
+  ACAS_TEST_DATA_DIR="${ACAS_TEST_DATA_DIR}")

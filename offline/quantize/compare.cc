@@ -1,0 +1,95 @@
+#include "offline/quantize/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <span>
+#include <stdexcept>
+#include <vector>
+
+#include "runtime/core/mlp/dispatch.h"
+#include "runtime/core/mlp/engine.h"
+
+namespace acas::offline {
+
+QuantizationReport compare(const FloatMlp& model, const QuantizedModel& quantized,
+                           const Eigen::MatrixXf& inputs, const char* kernel) {
+  if (quantized.input_dim() != model.input_dim() ||
+      quantized.output_dim() != model.output_dim() || inputs.rows() != model.input_dim()) {
+    throw std::invalid_argument("compare: the float model, the quantized model and the inputs "
+                                "disagree on the input or output width");
+  }
+  const mlp::KernelOps* ops = nullptr;
+  const mlp::DispatchStatus dispatch =
+      mlp::select_kernel(kernel, mlp::detect_cpu_features(), &ops);
+  if (dispatch != mlp::DispatchStatus::kOk) {
+    throw std::runtime_error(std::string("compare: kernel '") + (kernel ? kernel : "") +
+                             "': " + mlp::to_string(dispatch));
+  }
+  const mlp::ModelView view = quantized.view();
+  std::vector<std::byte> arena(mlp::arena_bytes_needed(view, *ops));
+  mlp::Engine engine;
+  const mlp::EngineStatus init = engine.init(view, *ops, arena);
+  if (init != mlp::EngineStatus::kOk) {
+    throw std::runtime_error(std::string("compare: the runtime engine refuses the model: ") +
+                             mlp::to_string(init));
+  }
+
+  QuantizationReport report;
+  report.kernel = mlp::to_string(ops->id);
+  report.samples = static_cast<std::size_t>(inputs.cols());
+  const Eigen::Index out = model.output_dim();
+  const Eigen::Index chunk = 4096;  // float side in chunks: bounded memory for large sets
+  Eigen::MatrixXf q_int8(out, std::min<Eigen::Index>(chunk, inputs.cols()));
+  double error_sum = 0.0;
+  for (Eigen::Index start = 0; start < inputs.cols(); start += chunk) {
+    const Eigen::Index n = std::min(chunk, inputs.cols() - start);
+    const Eigen::MatrixXf x = inputs.middleCols(start, n);  // columns = engine rows, contiguous
+    const Eigen::MatrixXf q_float = model.forward(x);
+    for (Eigen::Index b = 0; b < n; b += static_cast<Eigen::Index>(config::kMaxBatch)) {
+      const Eigen::Index batch = std::min<Eigen::Index>(config::kMaxBatch, n - b);
+      const mlp::EngineStatus status = engine.infer(
+          std::span<const float>(x.col(b).data(), static_cast<std::size_t>(batch * x.rows())),
+          static_cast<std::size_t>(batch),
+          std::span<float>(q_int8.col(b).data(), static_cast<std::size_t>(batch * out)));
+      if (status != mlp::EngineStatus::kOk) {
+        throw std::runtime_error(std::string("compare: engine inference failed: ") +
+                                 mlp::to_string(status));
+      }
+    }
+    for (Eigen::Index s = 0; s < n; ++s) {
+      const Eigen::VectorXf diff = (q_int8.col(s) - q_float.col(s)).cwiseAbs();
+      const double worst = diff.maxCoeff();
+      error_sum += diff.cast<double>().sum();
+      if (worst > report.max_abs_error) {
+        report.max_abs_error = worst;
+        report.worst_sample = static_cast<std::size_t>(start + s);
+      }
+      if (model.select(q_int8.col(s)) != model.select(q_float.col(s))) {
+        ++report.disagreements;
+      }
+    }
+  }
+  if (report.samples > 0) {
+    report.mean_abs_error = error_sum / static_cast<double>(report.samples * out);
+    report.agreement_rate = 1.0 - static_cast<double>(report.disagreements) /
+                                      static_cast<double>(report.samples);
+  }
+  return report;
+}
+
+Eigen::MatrixXf random_inputs(const InputNormalization& normalization, std::size_t count,
+                              std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const Eigen::Index dim = normalization.lo.size();
+  Eigen::MatrixXf x(dim, static_cast<Eigen::Index>(count));
+  for (Eigen::Index s = 0; s < x.cols(); ++s) {
+    for (Eigen::Index i = 0; i < dim; ++i) {
+      std::uniform_real_distribution<float> value(normalization.lo[i], normalization.hi[i]);
+      x(i, s) = std::min(value(rng), normalization.hi[i]);
+    }
+  }
+  return x;
+}
+
+}  // namespace acas::offline

@@ -1,0 +1,332 @@
+#include "offline/quantize/quantize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+#include "offline/quantize/fixed_point.h"
+#include "runtime/core/config/capacities.h"
+#include "runtime/core/mlp/engine.h"
+#include "runtime/core/mlp/model_view.h"
+#include "runtime/core/mlp/requantize.h"
+
+namespace acas::offline {
+namespace {
+
+constexpr double kQMax = 127.0;
+
+void check_capacity(const FloatMlp& model, const Eigen::MatrixXf& calibration) {
+  model.validate();
+  if (model.num_layers() > config::kMaxLayers) {
+    throw std::invalid_argument("model has " + std::to_string(model.num_layers()) +
+                                " layers; the runtime holds at most " +
+                                std::to_string(config::kMaxLayers));
+  }
+  const auto too_wide = [](Eigen::Index w) { return w > static_cast<Eigen::Index>(config::kMaxWidth); };
+  for (std::size_t l = 0; l < model.num_layers(); ++l) {
+    const Eigen::MatrixXf& w = model.layers()[l].weights;
+    if (too_wide(w.rows()) || too_wide(w.cols())) {
+      throw std::invalid_argument("layer " + std::to_string(l) + " is " + std::to_string(w.rows()) +
+                                  " x " + std::to_string(w.cols()) + "; the runtime's widest is " +
+                                  std::to_string(config::kMaxWidth));
+    }
+  }
+  if (calibration.rows() != model.input_dim() || calibration.cols() < 1) {
+    throw std::invalid_argument("calibration set is " + std::to_string(calibration.rows()) + " x " +
+                                std::to_string(calibration.cols()) + "; expected " +
+                                std::to_string(model.input_dim()) + " x (at least 1) samples");
+  }
+}
+
+// The activation that maps to 127 for a hidden layer's post-ReLU outputs.
+double calibration_value(const Eigen::Ref<const Eigen::MatrixXf>& activations,
+                         const QuantizeOptions& options) {
+  const double max = activations.maxCoeff();
+  if (options.activation == ActivationCalibration::kMax || max <= 0.0) {
+    return max;
+  }
+  if (!(options.percentile > 0.0 && options.percentile <= 100.0)) {
+    throw std::invalid_argument("percentile must be in (0, 100]");
+  }
+  std::vector<float> positive;
+  positive.reserve(static_cast<std::size_t>(activations.size()));
+  for (Eigen::Index c = 0; c < activations.cols(); ++c) {
+    for (Eigen::Index r = 0; r < activations.rows(); ++r) {
+      if (activations(r, c) > 0.0F) {
+        positive.push_back(activations(r, c));
+      }
+    }
+  }
+  const auto rank = static_cast<std::size_t>(
+      std::ceil(options.percentile / 100.0 * static_cast<double>(positive.size())));
+  const std::size_t k = std::clamp<std::size_t>(rank, 1, positive.size()) - 1;
+  std::nth_element(positive.begin(), positive.begin() + static_cast<std::ptrdiff_t>(k),
+                   positive.end());
+  return positive[k];
+}
+
+// Per-channel output steps of a hidden layer: the channel's calibration value c[o] blended with
+// the tensor's C as c[o]^a * C^(1-a) (a = options.channel_equalization), mapped to 127.
+Eigen::VectorXd activation_scales(const Eigen::MatrixXf& act, const QuantizeOptions& options,
+                                  LayerQuantization& info) {
+  if (!(options.channel_equalization >= 0.0 && options.channel_equalization <= 1.0)) {
+    throw std::invalid_argument("channel_equalization must be in [0, 1]");
+  }
+  const double tensor_value = calibration_value(act, options);
+  info.calibration_value = tensor_value;
+  info.calibration_max = act.maxCoeff();
+  const double reference = tensor_value > 0.0 ? tensor_value : 1.0;
+  Eigen::VectorXd scale(act.rows());
+  Eigen::Index saturated = 0;
+  for (Eigen::Index o = 0; o < act.rows(); ++o) {
+    const double channel = calibration_value(act.row(o), options);
+    const double value =
+        channel > 0.0 ? std::pow(channel, options.channel_equalization) *
+                            std::pow(reference, 1.0 - options.channel_equalization)
+                      : reference;  // never active on the calibration set: any step will do
+    scale[o] = value / kQMax;
+    saturated += (act.row(o).array().cast<double>() > 127.5 * scale[o]).count();
+  }
+  info.output_scale = scale;
+  info.saturated_fraction = static_cast<double>(saturated) / static_cast<double>(act.size());
+  return scale;
+}
+
+std::int8_t quantize_weight(double w, double scale) {
+  const double q = std::clamp(std::round(w / scale), -kQMax, kQMax);
+  return static_cast<std::int8_t>(q);
+}
+
+Eigen::MatrixXd quantized_inputs(const QuantizedModel& q, const Eigen::MatrixXf& inputs) {
+  Eigen::MatrixXd x(inputs.rows(), inputs.cols());
+  for (Eigen::Index s = 0; s < inputs.cols(); ++s) {
+    for (Eigen::Index i = 0; i < inputs.rows(); ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      x(i, s) = mlp::quantize_input(inputs(i, s), q.input_lo[k], q.input_hi[k], q.input_mean[k],
+                                    q.input_range[k], q.input_scale);
+    }
+  }
+  return x;
+}
+
+Eigen::MatrixXd quantized_weights(const QuantizedLayer& ql) {
+  Eigen::MatrixXd w(ql.outputs, ql.inputs);
+  for (Eigen::Index o = 0; o < w.rows(); ++o) {
+    for (Eigen::Index i = 0; i < w.cols(); ++i) {
+      w(o, i) = ql.weights[static_cast<std::size_t>(o * w.cols() + i)];
+    }
+  }
+  return w;
+}
+
+// The hidden layer's int8 outputs, by the runtime's own requantization.
+Eigen::MatrixXd requantize(const Eigen::MatrixXd& acc, const QuantizedLayer& ql) {
+  Eigen::MatrixXd y(acc.rows(), acc.cols());
+  for (Eigen::Index s = 0; s < acc.cols(); ++s) {
+    for (Eigen::Index o = 0; o < acc.rows(); ++o) {
+      const auto k = static_cast<std::size_t>(o);
+      y(o, s) = mlp::requantize_relu(static_cast<std::int32_t>(acc(o, s)), ql.multiplier[k],
+                                     ql.shift[k]);
+    }
+  }
+  return y;
+}
+
+// Least-squares refit of a layer to the inputs the runtime really gives it: the weights (per
+// input step) and bias that map the quantized inputs x_q closest to the float pre-activations
+// (ridge-damped). Upstream quantization error is thereby compensated where it can be.
+void refit(const DenseLayer& layer, const Eigen::MatrixXf& float_input, const Eigen::MatrixXd& x_q,
+           Eigen::MatrixXd& w, Eigen::VectorXd& bias) {
+  Eigen::MatrixXd z = (layer.weights * float_input).cast<double>();
+  z.colwise() += layer.bias.cast<double>();
+  const auto n = static_cast<double>(x_q.cols());
+  const Eigen::VectorXd mean_x = x_q.rowwise().mean();
+  const Eigen::VectorXd mean_z = z.rowwise().mean();
+  const Eigen::MatrixXd xc = x_q.colwise() - mean_x;
+  const Eigen::MatrixXd zc = z.colwise() - mean_z;
+  Eigen::MatrixXd h = xc * xc.transpose() / n;
+  const double damp = 1e-3 * h.diagonal().mean() + 1e-12;
+  for (Eigen::Index i = 0; i < h.rows(); ++i) {
+    if (h(i, i) == 0.0) {
+      h(i, i) = 1.0;  // a constant input: its weight stays as it was (bias absorbs it)
+    }
+  }
+  h.diagonal().array() += damp;
+  const Eigen::MatrixXd zx = zc * xc.transpose() / n + damp * w;  // ridge towards the original
+  w = h.llt().solve(zx.transpose()).transpose();
+  bias = mean_z - w * mean_x;
+}
+
+// GPTQ (Frantar et al., "GPTQ: Accurate Post-Training Quantization for Generative Pre-trained
+// Transformers", 2023; the Optimal Brain Quantization update): rounds the columns of w (real
+// weight per input step) one after the other onto each row's grid t[o] * [-127, 127], and moves
+// each column's rounding error onto the columns not yet rounded, weighted by the inverse of the
+// calibration inputs' second moment H = x x^T / N, so that w_q x stays close to w x on the
+// inputs this layer really receives. Rows stay independent; per-row scales are unchanged.
+void round_with_error_feedback(Eigen::MatrixXd w, const std::vector<double>& channel_scale,
+                               const Eigen::MatrixXd& x, QuantizedLayer& ql) {
+  const Eigen::Index n = w.cols();
+  Eigen::MatrixXd h = (x * x.transpose()) / static_cast<double>(x.cols());
+  const double damp = 0.01 * h.diagonal().mean() + 1e-12;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (h(i, i) == 0.0) {
+      h(i, i) = 1.0;  // an input that is always 0: its weights never matter
+    }
+  }
+  h.diagonal().array() += damp;
+  const Eigen::MatrixXd h_inv = h.llt().solve(Eigen::MatrixXd::Identity(n, n));
+  const Eigen::MatrixXd u = h_inv.llt().matrixU();  // h_inv = u^T u
+  const Eigen::Map<const Eigen::VectorXd> t(channel_scale.data(), w.rows());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::VectorXd q = (w.col(i).array() / t.array()).round().min(kQMax).max(-kQMax);
+    const Eigen::VectorXd error = (w.col(i).array() - q.array() * t.array()) / u(i, i);
+    if (i + 1 < n) {
+      w.rightCols(n - i - 1).noalias() -= error * u.row(i).tail(n - i - 1);
+    }
+    for (Eigen::Index o = 0; o < w.rows(); ++o) {
+      ql.weights[static_cast<std::size_t>(o * n + i)] = static_cast<std::int8_t>(q[o]);
+    }
+  }
+}
+
+// Empirical bias correction (Nagel et al., "Data-Free Quantization", 2019, section 4.2, with
+// the expectation taken over the calibration set): the mean difference between the runtime's
+// accumulator (in real units) and the float pre-activation, computed on what the runtime
+// actually feeds this layer, is removed from the bias, so no channel carries a systematic error
+// into the next layer or into the outputs.
+void correct_bias(const DenseLayer& layer, const Eigen::MatrixXf& float_input,
+                  const std::vector<double>& channel_scale, Eigen::MatrixXd& acc,
+                  QuantizedLayer& ql, LayerQuantization& info) {
+  Eigen::MatrixXd reference = (layer.weights * float_input).cast<double>();
+  reference.colwise() += layer.bias.cast<double>();
+  for (Eigen::Index o = 0; o < acc.rows(); ++o) {
+    const auto k = static_cast<std::size_t>(o);
+    const double t = channel_scale[k];
+    const double error = (acc.row(o) * t - reference.row(o)).mean();
+    const double steps = std::round(error / t);
+    const double corrected = std::clamp<double>(ql.bias[k] - steps, -mlp::kMaxAbsBias,
+                                                mlp::kMaxAbsBias);
+    acc.row(o).array() += corrected - ql.bias[k];
+    info.bias_correction_steps = std::max(info.bias_correction_steps, std::abs(corrected - ql.bias[k]));
+    ql.bias[k] = static_cast<std::int32_t>(corrected);
+  }
+}
+
+}  // namespace
+
+QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                        const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
+  check_capacity(model, calibration);
+  const std::vector<Eigen::MatrixXf> tensors = model.forward_layers(calibration);
+  QuantizeDiagnostics diag;
+
+  QuantizedModel q;
+  const InputNormalization& norm = model.input();
+  q.input_lo.assign(norm.lo.begin(), norm.lo.end());
+  q.input_hi.assign(norm.hi.begin(), norm.hi.end());
+  q.input_mean.assign(norm.mean.begin(), norm.mean.end());
+  q.input_range.assign(norm.range.begin(), norm.range.end());
+  q.rule = model.rule();
+  q.observation_version = model.observation_version();
+
+  // The runtime holds the input scale as a float; the chain of scales starts from that value.
+  double max_input = tensors.front().cwiseAbs().maxCoeff();
+  if (!(max_input > 0.0)) {
+    max_input = 1.0;  // every calibration input sits at its mean: any scale is exact
+  }
+  q.input_scale = static_cast<float>(max_input / kQMax);
+  // Real value of one step of each input of the current layer.
+  Eigen::VectorXd s_in = Eigen::VectorXd::Constant(model.input_dim(), q.input_scale);
+  // The calibration set as the runtime sees it, layer after layer (exact integers in doubles).
+  Eigen::MatrixXd x_q = quantized_inputs(q, calibration);
+
+  const std::size_t num_layers = model.num_layers();
+  for (std::size_t l = 0; l < num_layers; ++l) {
+    const DenseLayer& layer = model.layers()[l];
+    const bool hidden = l + 1 < num_layers;
+    LayerQuantization info;
+    info.input_scale = s_in;
+
+    Eigen::VectorXd s_out;
+    if (hidden) {
+      s_out = activation_scales(tensors[l + 1], options, info);
+    }
+
+    // Real weights times the step of their input: the accumulator is sum_i wq[o,i] * xq[i]
+    // in units of the channel scale t[o].
+    Eigen::MatrixXd w = layer.weights.cast<double>() * s_in.asDiagonal();
+    Eigen::VectorXd bias = layer.bias.cast<double>();
+    if (options.refit && l > 0) {
+      refit(layer, tensors[l], x_q, w, bias);
+    }
+    QuantizedLayer ql;
+    ql.inputs = static_cast<std::uint16_t>(layer.weights.cols());
+    ql.outputs = static_cast<std::uint16_t>(layer.weights.rows());
+    ql.weights.resize(std::size_t{ql.inputs} * ql.outputs);
+    for (Eigen::Index o = 0; o < w.rows(); ++o) {
+      const double max_w = w.row(o).cwiseAbs().maxCoeff();
+      double t = max_w > 0.0 ? max_w / kQMax : s_in.maxCoeff() / kQMax;
+      const double b = bias[o];
+      double b_steps = b / t;
+      if (std::abs(b_steps) > mlp::kMaxAbsBias) {
+        switch (options.bias_overflow) {
+          case BiasOverflow::kWidenWeightScale:
+            t = std::abs(b) / (mlp::kMaxAbsBias - 1);
+            b_steps = b / t;
+            ++info.widened_channels;
+            break;
+          case BiasOverflow::kClamp:
+            b_steps = std::clamp<double>(b_steps, -mlp::kMaxAbsBias, mlp::kMaxAbsBias);
+            ++info.clamped_biases;
+            break;
+          case BiasOverflow::kThrow:
+            throw std::invalid_argument("layer " + std::to_string(l) + " channel " +
+                                        std::to_string(o) + ": bias " + std::to_string(b) +
+                                        " needs " + std::to_string(b_steps) +
+                                        " steps, more than the runtime's 2^24");
+        }
+      }
+      info.channel_scale.push_back(t);
+      for (Eigen::Index i = 0; i < w.cols(); ++i) {
+        ql.weights[static_cast<std::size_t>(o * w.cols() + i)] = quantize_weight(w(o, i), t);
+      }
+      ql.bias.push_back(static_cast<std::int32_t>(
+          std::clamp<double>(std::round(b_steps), -mlp::kMaxAbsBias, mlp::kMaxAbsBias)));
+      if (hidden) {
+        const FixedMultiplier fixed = encode_multiplier(t / s_out[o]);
+        info.dead_channels += fixed.multiplier == 0 ? 1 : 0;
+        ql.multiplier.push_back(fixed.multiplier);
+        ql.shift.push_back(fixed.shift);
+      } else {
+        ql.out_scale.push_back(static_cast<float>(t * model.output().scale[o]));
+        ql.out_offset.push_back(model.output().offset[o]);
+      }
+    }
+    if (options.weight_rounding == WeightRounding::kErrorFeedback) {
+      round_with_error_feedback(w, info.channel_scale, x_q, ql);
+    }
+    // The accumulators the runtime computes on the calibration set (exact: |acc| < 2^26).
+    Eigen::MatrixXd acc = quantized_weights(ql) * x_q;
+    acc.colwise() += Eigen::Map<const Eigen::VectorXi>(ql.bias.data(), ql.outputs).cast<double>();
+    if (options.bias_correction) {
+      correct_bias(layer, tensors[l], info.channel_scale, acc, ql, info);
+    }
+    if (hidden) {
+      x_q = requantize(acc, ql);
+    }
+    diag.clamped_biases += info.clamped_biases;
+    diag.widened_channels += info.widened_channels;
+    diag.layers.push_back(std::move(info));
+    q.layers.push_back(std::move(ql));
+    s_in = s_out;
+  }
+  if (diagnostics != nullptr) {
+    *diagnostics = std::move(diag);
+  }
+  return q;
+}
+
+}  // namespace acas::offline

@@ -1,0 +1,95 @@
+// Post-training int8 quantization of a FloatMlp into the runtime's fixed-point format.
+//
+// - Weights: symmetric, per output channel: s_w[o] = max_i |W[o,i]| / 127, w_q = round(W / s_w)
+//   in [-127, 127] (never -128).
+// - Input: one scale (the runtime's input_scale), max |normalised input| / 127 on the calibration
+//   set.
+// - Hidden activations: a step per channel s_out[o], from the post-ReLU calibration activations
+//   (ActivationCalibration, channel_equalization); the runtime realises it through the
+//   per-channel multiplier, and the next layer folds each input's step into its weights.
+// - Weights: symmetric, per output channel, on the folded weights W[o,i] * s_in[i]:
+//   t[o] = max_i |W[o,i] s_in[i]| / 127 (for the first layer t[o] = s_w[o] * s_in with
+//   s_w[o] = max|W[o,:]| / 127), w_q in [-127, 127], never -128; rounded to nearest or by GPTQ.
+// - Biases: int32 at scale t[o], within the runtime's |b| <= 2^24 (BiasOverflow).
+// - Hidden requantization: m[o] = t[o] / s_out[o], encoded by encode_multiplier().
+// - Output layer: out_scale[o] = t[o] * affine.scale[o], out_offset[o] = affine.offset[o].
+//
+// Defaults, chosen by the agreement they give on the two public ACAS Xu networks (100,000
+// uniform random inputs, calibrated on 10,000 others; tests/unit/offline/quantize_accuracy_test):
+// per-tensor max calibration with nearest rounding
+// agrees on 92.4 % / 95.0 %; GPTQ rounding, 99.99th percentile and channel_equalization 0.75
+// reach 97.3 % / 97.6 %.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "offline/model/float_mlp.h"
+#include "offline/quantize/quantized_model.h"
+
+namespace acas::offline {
+
+enum class ActivationCalibration {
+  kMax,         // the largest activation seen: nothing saturates on the calibration set
+  kPercentile,  // the given percentile of the positive activations: finer steps, rare saturation
+};
+
+enum class BiasOverflow {
+  kWidenWeightScale,  // coarsen that channel's weight scale until its bias fits (exact bias)
+  kClamp,             // keep the weight scale, clamp the bias to +-2^24 (reported)
+  kThrow,             // std::invalid_argument naming the layer and channel
+};
+
+enum class WeightRounding {
+  kNearest,        // each weight to its nearest step
+  kErrorFeedback,  // GPTQ: round column by column, compensating on the calibration inputs
+};
+
+struct QuantizeOptions {
+  ActivationCalibration activation = ActivationCalibration::kPercentile;
+  double percentile = 99.99;  // for kPercentile, in (0, 100]
+  BiasOverflow bias_overflow = BiasOverflow::kWidenWeightScale;
+  // Hidden activation steps: 0 = one step per tensor, 1 = one per channel (each channel's own
+  // calibration value maps to 127), in between a geometric blend of the two. The runtime applies
+  // a per-channel multiplier, and the next layer folds each input's step into its weights, so any
+  // choice runs unchanged on every kernel.
+  double channel_equalization = 0.75;
+  // Remove each channel's mean error on the calibration set from its bias (see quantize.cc).
+  bool bias_correction = false;
+  WeightRounding weight_rounding = WeightRounding::kErrorFeedback;
+  // Refit each layer after the first by least squares to the inputs the runtime gives it.
+  bool refit = false;
+};
+
+struct LayerQuantization {
+  Eigen::VectorXd input_scale;      // real value of one step of each input
+  Eigen::VectorXd output_scale;     // hidden layers: real value of one step of each output
+  double calibration_value = 0.0;   // hidden layers: the tensor's activation mapped to 127
+  double calibration_max = 0.0;     // hidden layers: the largest activation seen
+  double saturated_fraction = 0.0;  // hidden layers: share of calibration activations > 127 steps
+  // Per output channel: real value of one accumulator step, max_i |W[o,i] * input_scale[i]| / 127
+  // (for the first layer, input_scale is the same for every input: s_w[o] * s_in).
+  std::vector<double> channel_scale;
+  std::size_t clamped_biases = 0;    // BiasOverflow::kClamp
+  std::size_t widened_channels = 0;  // BiasOverflow::kWidenWeightScale
+  std::size_t dead_channels = 0;     // multiplier 0
+  double bias_correction_steps = 0.0;  // largest bias change made by bias_correction
+};
+
+struct QuantizeDiagnostics {
+  std::vector<LayerQuantization> layers;
+  std::size_t clamped_biases = 0;
+  std::size_t widened_channels = 0;
+};
+
+// calibration: input_dim() x samples in physical units (at least one sample). Throws
+// std::invalid_argument if the model exceeds the runtime's capacities (config/capacities.h),
+// the calibration matrix has the wrong shape, or (kThrow) a bias does not fit.
+QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                        const QuantizeOptions& options = {},
+                        QuantizeDiagnostics* diagnostics = nullptr);
+
+}  // namespace acas::offline
