@@ -1,1 +1,9 @@
-# benchmarks
+# Benchmarks (host only; see docs/performance.md for how to run them and read the results).
+add_executable(mlp_bench mlp_bench.cc)
+acas_project_target(mlp_bench)
+# -march=native gives the Eigen float32 baseline AVX-512 and FMA (and lets it contract a*b+c), so
+# the int8 kernels are compared with the strongest float code this machine runs. This is not
+# flight code: the kernels themselves keep their own per-file flags inside acas_mlp.
+target_compile_options(mlp_bench PRIVATE -march=native -ffp-contract=fast)
+target_link_libraries(mlp_bench PRIVATE acas_test_support acas_mlp Eigen3::Eigen
+                      benchmark::benchmark)

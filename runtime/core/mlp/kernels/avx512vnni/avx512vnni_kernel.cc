@@ -1,5 +1,253 @@
-// PLACEHOLDER until the real kernel lands: forwards to the reference kernel.
+// AVX-512 VNNI kernel: one packed weight block (16 rows x 4 inputs) is one zmm register, and one
+// vpdpbusd adds its 64 products into 16 int32 row sums. See README.md beside this file for the
+// layout, the unsigned-input trick and why the result is bit-exact with the reference kernel.
+
+// GCC 12's AVX-512 headers trip its own -Wuninitialized once inlined (GCC bug 105593, fixed in
+// GCC 13): their _mm512_undefined_* helpers self-initialise on purpose. Silenced for them only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+
+#include <cstring>
+
+#include "runtime/core/mlp/kernel.h"
 #include "runtime/core/mlp/kernels/kernel_registry.h"
+#include "runtime/core/mlp/kernels/packed_layout.h"
+
 namespace acas::mlp {
-const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni, kReferenceKernel.weight_bytes, kReferenceKernel.prepare, kReferenceKernel.hidden_layer, kReferenceKernel.output_layer};
+namespace {
+
+using config::kColBlock;
+using config::kRowBlock;
+using packed::kBlockBytes;
+
+// vpdpbusd multiplies unsigned by signed bytes. Inputs are signed, so the kernel feeds x + 128
+// (x XOR 0x80, in [1, 255]) and the prepared bias absorbs the extra 128 * rowsum(W[o]). Every
+// intermediate stays inside int32 (|bias| <= 2^24, 128 * rowsum <= 2^23, sum of products <= 2^24),
+// and wrap-around addition is exact anyway, so the final sum equals the reference's.
+constexpr std::int32_t kInputOffset = 128;
+
+void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias) {
+  packed::pack_weights(src, weights);
+  packed::copy_bias(src, bias);
+  for (std::size_t o = 0; o < src.outputs; ++o) {
+    const std::int8_t* row = src.weights + o * src.inputs;
+    std::int32_t sum = 0;
+    for (std::size_t i = 0; i < src.inputs; ++i) {
+      sum += row[i];
+    }
+    bias[o] -= kInputOffset * sum;
+  }
 }
+
+// Four input bytes, replicated to all 16 lanes and shifted to unsigned.
+inline __m512i broadcast_offset_input(const std::int8_t* x) {
+  std::int32_t four = 0;
+  std::memcpy(&four, x, sizeof(four));
+  return _mm512_xor_si512(_mm512_set1_epi32(four), _mm512_set1_epi8(-128));
+}
+
+// acc += the four u8 x s8 products of each lane. The intrinsic is equivalent, but GCC 12 then fails
+// to keep a 4 x 6 tile's accumulators tied to their registers and spills all 24 of them in every
+// iteration; the asm with a read-write operand keeps each one in place (clang needs neither).
+inline void dpbusd(__m512i& acc, __m512i u8, __m512i s8) {
+  asm("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(u8), "v"(s8));
+}
+
+// Per-row requantization constants of one row block, split into the even and odd int32 lanes
+// because the exact 32x32->64 multiply (vpmuludq) only reads the even lane of each 64-bit pair.
+struct Requant {
+  __m512i mult_even, mult_odd, shift_even, shift_odd, round_even, round_odd;
+};
+
+inline Requant load_requant(const PreparedLayer& layer, std::size_t rb) {
+  const __m512i mult = _mm512_loadu_si512(layer.multiplier + rb * kRowBlock);
+  const __m512i shift = _mm512_loadu_si512(layer.shift + rb * kRowBlock);
+  const __m512i low32 = _mm512_set1_epi64(0xFFFFFFFF);
+  const __m512i one = _mm512_set1_epi64(1);
+  Requant q;
+  q.mult_even = mult;
+  q.mult_odd = _mm512_srli_epi64(mult, 32);
+  q.shift_even = _mm512_and_si512(shift, low32);
+  q.shift_odd = _mm512_srli_epi64(shift, 32);
+  q.round_even = _mm512_sllv_epi64(one, _mm512_sub_epi64(q.shift_even, one));
+  q.round_odd = _mm512_sllv_epi64(one, _mm512_sub_epi64(q.shift_odd, one));
+  return q;
+}
+
+// requantize_relu() on 16 lanes. Clamping at 0 first makes the ReLU and lets the product be
+// unsigned; acc < 2^25 and multiplier < 2^31 keep product + round below 2^62, so the 64-bit
+// lanes never overflow and the logical right shift equals the scalar arithmetic one.
+inline __m128i requantize16(__m512i acc, const Requant& q) {
+  const __m512i a = _mm512_max_epi32(acc, _mm512_setzero_si512());
+  const __m512i limit = _mm512_set1_epi64(127);
+  __m512i even = _mm512_mul_epu32(a, q.mult_even);
+  __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), q.mult_odd);
+  even = _mm512_srlv_epi64(_mm512_add_epi64(even, q.round_even), q.shift_even);
+  odd = _mm512_srlv_epi64(_mm512_add_epi64(odd, q.round_odd), q.shift_odd);
+  even = _mm512_min_epu64(even, limit);
+  odd = _mm512_min_epu64(odd, limit);
+  return _mm512_cvtepi32_epi8(_mm512_or_si512(even, _mm512_slli_epi64(odd, 32)));
+}
+
+// Independent accumulator chains per row block and batch row: the g loop is split S ways when
+// the tile alone has too few chains to cover vpdpbusd's latency (batch 1, last layer).
+constexpr int split_for(int chains) { return chains >= 8 ? 1 : (chains >= 4 ? 2 : 4); }
+
+// RB row blocks x NB batch rows: each weight register is reused NB times, each broadcast input
+// RB times, and all RB * NB * S accumulators stay in the 32 zmm registers.
+template <typename Out, int RB, int NB>
+void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std::size_t x_stride,
+          Out* out, std::size_t out_stride) {
+  constexpr int S = split_for(RB * NB);
+  static_assert(RB <= 8 && NB <= 8 && RB * NB * S + RB + 2 <= 32,
+                "a tile's accumulators, weights, broadcast and XOR constant must fit 32 zmm");
+  const std::size_t n_groups = packed::groups(layer.inputs);
+  const std::size_t block_stride = n_groups * kBlockBytes;  // one row block to the next
+  const std::int8_t* w = layer.weights + rb * block_stride;
+
+  __m512i acc[S][RB][NB];
+#pragma GCC unroll 4
+  for (int s = 0; s < S; ++s) {
+#pragma GCC unroll 8
+    for (int r = 0; r < RB; ++r) {
+#pragma GCC unroll 8
+      for (int b = 0; b < NB; ++b) {
+        acc[s][r][b] = _mm512_setzero_si512();
+      }
+    }
+  }
+
+  auto step = [&](int s, std::size_t g) __attribute__((always_inline)) {
+    __m512i wv[RB];
+#pragma GCC unroll 8
+    for (int r = 0; r < RB; ++r) {
+      wv[r] = _mm512_loadu_si512(w + r * block_stride + g * kBlockBytes);
+    }
+#pragma GCC unroll 8
+    for (int b = 0; b < NB; ++b) {
+      const __m512i xb = broadcast_offset_input(x + b * x_stride + g * kColBlock);
+#pragma GCC unroll 8
+      for (int r = 0; r < RB; ++r) {
+        dpbusd(acc[s][r][b], xb, wv[r]);
+      }
+    }
+  };
+
+  std::size_t g = 0;
+  for (; g + S <= n_groups; g += S) {
+#pragma GCC unroll 4
+    for (int s = 0; s < S; ++s) {
+      step(s, g + s);
+    }
+  }
+  for (; g < n_groups; ++g) {
+    step(0, g);
+  }
+
+#pragma GCC unroll 8
+  for (int r = 0; r < RB; ++r) {
+    const std::size_t row = (rb + r) * kRowBlock;
+    const __m512i bias = _mm512_loadu_si512(layer.bias + row);
+    if constexpr (sizeof(Out) == 1) {
+      const Requant q = load_requant(layer, rb + r);
+#pragma GCC unroll 8
+      for (int b = 0; b < NB; ++b) {
+        __m512i sum = bias;
+#pragma GCC unroll 4
+        for (int s = 0; s < S; ++s) {
+          sum = _mm512_add_epi32(sum, acc[s][r][b]);
+        }
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + b * out_stride + row),
+                         requantize16(sum, q));
+      }
+    } else {
+#pragma GCC unroll 8
+      for (int b = 0; b < NB; ++b) {
+        __m512i sum = bias;
+#pragma GCC unroll 4
+        for (int s = 0; s < S; ++s) {
+          sum = _mm512_add_epi32(sum, acc[s][r][b]);
+        }
+        _mm512_storeu_si512(out + b * out_stride + row, sum);
+      }
+    }
+  }
+}
+
+// The last batch rows that do not fill a whole tile: one instantiation per remainder size.
+template <typename Out, int RB, int K>
+void tile_remainder(std::size_t rows, const PreparedLayer& layer, std::size_t rb,
+                    const std::int8_t* x, std::size_t x_stride, Out* out, std::size_t out_stride) {
+  if constexpr (K > 0) {
+    if (rows == K) {
+      tile<Out, RB, K>(layer, rb, x, x_stride, out, out_stride);
+    } else {
+      tile_remainder<Out, RB, K - 1>(rows, layer, rb, x, x_stride, out, out_stride);
+    }
+  }
+}
+
+// All batch rows for RB row blocks starting at rb. The row blocks are the outer loop so that
+// their weights (RB * inputs * 16 bytes, at most 32 KiB) stay in L1 across the batch tiles.
+template <typename Out, int RB, int NB>
+void batch_sweep(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x,
+                 std::size_t x_stride, std::size_t batch, Out* out, std::size_t out_stride) {
+  std::size_t b = 0;
+  for (; b + NB <= batch; b += NB) {
+    tile<Out, RB, NB>(layer, rb, x + b * x_stride, x_stride, out + b * out_stride, out_stride);
+  }
+  tile_remainder<Out, RB, NB - 1>(batch - b, layer, rb, x + b * x_stride, x_stride,
+                                  out + b * out_stride, out_stride);
+}
+
+template <typename Out, int RB, int NB>
+void sweep(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+           std::size_t batch, Out* out, std::size_t out_stride) {
+  const std::size_t n_rb = packed::row_blocks(layer.outputs);
+  std::size_t rb = 0;
+  for (; rb + RB <= n_rb; rb += RB) {
+    batch_sweep<Out, RB, NB>(layer, rb, x, x_stride, batch, out, out_stride);
+  }
+  for (; rb < n_rb; ++rb) {
+    batch_sweep<Out, 1, NB>(layer, rb, x, x_stride, batch, out, out_stride);
+  }
+}
+
+// Batch 1 is bound by streaming the weights, so it walks them in memory order: one row block at a
+// time, which makes each layer a single sequential stream for the hardware prefetcher, with the g
+// loop split 4 ways for independent vpdpbusd chains. (Measured: 4 or 8 row blocks side by side,
+// i.e. 4-8 interleaved streams, and software prefetch were both slower or no better.) Larger
+// batches use 4 row blocks x 6 rows: 24 accumulators, each weight load used 6 times.
+constexpr int kRowBlocksBatch1 = 1;
+constexpr int kRowBlocksTile = 4;
+constexpr int kBatchTile = 6;
+
+template <typename Out>
+void run(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+         std::size_t batch, Out* out, std::size_t out_stride) {
+  if (batch == 1) {
+    sweep<Out, kRowBlocksBatch1, 1>(layer, x, x_stride, batch, out, out_stride);
+  } else {
+    sweep<Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out, out_stride);
+  }
+}
+
+void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
+  run<std::int8_t>(layer, x, x_stride, batch, y, y_stride);
+}
+
+void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
+  run<std::int32_t>(layer, x, x_stride, batch, acc, acc_stride);
+}
+
+}  // namespace
+
+const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni, packed::weight_bytes, prepare,
+                                  hidden_layer, output_layer};
+
+}  // namespace acas::mlp
