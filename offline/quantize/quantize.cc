@@ -16,7 +16,8 @@
 namespace acas::offline {
 namespace {
 
-constexpr double kQMax = 127.0;
+constexpr double kQMax = 127.0;                          // weights and first-layer inputs
+constexpr double kActMax = mlp::kMaxActivation;           // hidden activations, uint8
 
 void check_capacity(const FloatMlp& model, const Eigen::MatrixXf& calibration) {
   model.validate();
@@ -41,7 +42,7 @@ void check_capacity(const FloatMlp& model, const Eigen::MatrixXf& calibration) {
   }
 }
 
-// The activation that maps to 127 for a hidden layer's post-ReLU outputs.
+// The activation that maps to 255 for a hidden layer's post-ReLU outputs.
 double calibration_value(const Eigen::Ref<const Eigen::MatrixXf>& activations,
                          const QuantizeOptions& options) {
   const double max = activations.maxCoeff();
@@ -69,7 +70,7 @@ double calibration_value(const Eigen::Ref<const Eigen::MatrixXf>& activations,
 }
 
 // Per-channel output steps of a hidden layer: the channel's calibration value c[o] blended with
-// the tensor's C as c[o]^a * C^(1-a) (a = options.channel_equalization), mapped to 127.
+// the tensor's C as c[o]^a * C^(1-a) (a = options.channel_equalization), mapped to 255.
 Eigen::VectorXd activation_scales(const Eigen::MatrixXf& act, const QuantizeOptions& options,
                                   LayerQuantization& info) {
   if (!(options.channel_equalization >= 0.0 && options.channel_equalization <= 1.0)) {
@@ -87,8 +88,8 @@ Eigen::VectorXd activation_scales(const Eigen::MatrixXf& act, const QuantizeOpti
         channel > 0.0 ? std::pow(channel, options.channel_equalization) *
                             std::pow(reference, 1.0 - options.channel_equalization)
                       : reference;  // never active on the calibration set: any step will do
-    scale[o] = value / kQMax;
-    saturated += (act.row(o).array().cast<double>() > 127.5 * scale[o]).count();
+    scale[o] = value / kActMax;
+    saturated += (act.row(o).array().cast<double>() > (kActMax + 0.5) * scale[o]).count();
   }
   info.output_scale = scale;
   info.saturated_fraction = static_cast<double>(saturated) / static_cast<double>(act.size());

@@ -53,7 +53,7 @@ struct QuantizeOptions {
   double percentile = 99.99;  // for kPercentile, in (0, 100]
   BiasOverflow bias_overflow = BiasOverflow::kWidenWeightScale;
   // Hidden activation steps: 0 = one step per tensor, 1 = one per channel (each channel's own
-  // calibration value maps to 127), in between a geometric blend of the two. The runtime applies
+  // calibration value maps to 255), in between a geometric blend of the two. The runtime applies
   // a per-channel multiplier, and the next layer folds each input's step into its weights, so any
   // choice runs unchanged on every kernel.
   double channel_equalization = 0.75;
@@ -67,9 +67,9 @@ struct QuantizeOptions {
 struct LayerQuantization {
   Eigen::VectorXd input_scale;      // real value of one step of each input
   Eigen::VectorXd output_scale;     // hidden layers: real value of one step of each output
-  double calibration_value = 0.0;   // hidden layers: the tensor's activation mapped to 127
+  double calibration_value = 0.0;   // hidden layers: the tensor's activation mapped to 255
   double calibration_max = 0.0;     // hidden layers: the largest activation seen
-  double saturated_fraction = 0.0;  // hidden layers: share of calibration activations > 127 steps
+  double saturated_fraction = 0.0;  // hidden layers: share of calibration activations > 255 steps
   // Per output channel: real value of one accumulator step, max_i |W[o,i] * input_scale[i]| / 127
   // (for the first layer, input_scale is the same for every input: s_w[o] * s_in).
   std::vector<double> channel_scale;

@@ -39,7 +39,7 @@ offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, s
       layer.bias.push_back(bias(rng));
       if (hidden) {
         const double m = values == Values::kSaturating ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
-                                                       : 64.0 / acc_sd * std::exp2(spread(rng));
+                                                       : 128.0 / acc_sd * std::exp2(spread(rng));
         const offline::FixedMultiplier fixed = offline::encode_multiplier(m);
         layer.multiplier.push_back(fixed.multiplier);
         layer.shift.push_back(fixed.shift);
@@ -53,16 +53,18 @@ offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, s
   return model;
 }
 
-std::vector<std::int8_t> random_inputs(std::size_t batch, std::size_t width, std::uint64_t seed,
-                                       bool nonnegative, Values values) {
+std::vector<std::uint8_t> random_inputs(std::size_t batch, std::size_t width, std::uint64_t seed,
+                                        bool hidden, Values values) {
   std::mt19937_64 rng(seed);
-  std::uniform_int_distribution<int> value(nonnegative ? 0 : -127, 127);
+  const int lowest = hidden ? 0 : -127;
+  const int highest = hidden ? 255 : 127;
+  std::uniform_int_distribution<int> value(lowest, highest);
   std::uniform_int_distribution<int> extreme(0, 1);
-  std::vector<std::int8_t> x(batch * width);
+  std::vector<std::uint8_t> x(batch * width);
   for (auto& v : x) {
-    const int lowest = nonnegative ? 0 : -127;
-    v = static_cast<std::int8_t>(values == Values::kSaturating ? (extreme(rng) ? 127 : lowest)
-                                                               : value(rng));
+    const int chosen = values == Values::kSaturating ? (extreme(rng) != 0 ? highest : lowest)
+                                                     : value(rng);
+    v = static_cast<std::uint8_t>(chosen);  // int8 inputs as their two's complement bytes
   }
   return x;
 }

@@ -10,16 +10,17 @@
 namespace acas::testing {
 
 enum class Values {
-  kTypical,     // uniform weights and inputs, multipliers that keep most outputs inside [0, 127]
-  kSaturating,  // extreme weights, biases and multipliers: outputs pinned at 0 and 127
+  kTypical,     // uniform weights and inputs, multipliers that keep most outputs inside [0, 255]
+  kSaturating,  // extreme weights, biases and multipliers: outputs pinned at 0 and 255
 };
 
 // dims: input width, then each layer's outputs (so dims.size() - 1 layers).
 offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, std::uint64_t seed,
                                        Values values = Values::kTypical);
 
-// batch x width int8 inputs in [-127, 127] (or [0, 127] when nonnegative).
-std::vector<std::int8_t> random_inputs(std::size_t batch, std::size_t width, std::uint64_t seed,
-                                       bool nonnegative = false, Values values = Values::kTypical);
+// batch x width input bytes: int8 in [-127, 127] as the first layer reads them, or (hidden)
+// uint8 in [0, 255] as every later layer reads them (runtime/core/mlp/kernel.h).
+std::vector<std::uint8_t> random_inputs(std::size_t batch, std::size_t width, std::uint64_t seed,
+                                        bool hidden = false, Values values = Values::kTypical);
 
 }  // namespace acas::testing

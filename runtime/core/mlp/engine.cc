@@ -187,8 +187,8 @@ bool carve(const ModelView& model, const KernelOps& kernel, ArenaCarver& carver,
                 carver.take_array<std::int32_t>(rows), carver.take_array<std::int32_t>(rows),
                 carver.take_array<std::int32_t>(rows));
   }
-  visit.buffers(plan, carver.take_array<std::int8_t>(kMaxBatch * plan.activation_stride),
-                carver.take_array<std::int8_t>(kMaxBatch * plan.activation_stride),
+  visit.buffers(plan, carver.take_array<std::uint8_t>(kMaxBatch * plan.activation_stride),
+                carver.take_array<std::uint8_t>(kMaxBatch * plan.activation_stride),
                 carver.take_array<std::int32_t>(kMaxBatch * plan.accumulator_stride));
   return !carver.overflowed();
 }
@@ -197,7 +197,7 @@ struct MeasureOnly {
   void input(std::byte*) {}
   void output(float*, float*) {}
   void layer(std::size_t, std::int8_t*, std::int32_t*, std::int32_t*, std::int32_t*) {}
-  void buffers(const Plan&, std::int8_t*, std::int8_t*, std::int32_t*) {}
+  void buffers(const Plan&, std::uint8_t*, std::uint8_t*, std::int32_t*) {}
 };
 
 }  // namespace
@@ -279,11 +279,12 @@ EngineStatus Engine::init(const ModelView& model, const KernelOps& kernel,
         multiplier[o] = real ? src.multiplier[o] : 0;
         shift[o] = real ? src.shift[o] : kMinShift;
       }
-      kernel.prepare(src, weights, bias);
+      const bool signed_inputs = l == 0;  // later inputs are ReLU outputs
+      kernel.prepare(src, signed_inputs, weights, bias);
       engine.layers_[l] =
-          PreparedLayer{src.inputs, src.outputs, weights, bias, multiplier, shift, l == 0};
+          PreparedLayer{src.inputs, src.outputs, weights, bias, multiplier, shift, signed_inputs};
     }
-    void buffers(const Plan& plan, std::int8_t* a, std::int8_t* b, std::int32_t* acc) {
+    void buffers(const Plan& plan, std::uint8_t* a, std::uint8_t* b, std::int32_t* acc) {
       ok = ok && a != nullptr && b != nullptr && acc != nullptr;
       if (!ok) {
         return;
@@ -322,10 +323,12 @@ EngineStatus Engine::check_call(std::size_t batch, std::size_t inputs_size,
 void Engine::quantize_rows(std::span<const float> inputs, std::size_t batch) {
   const std::size_t dim = input_dim();
   for (std::size_t b = 0; b < batch; ++b) {
-    std::int8_t* row = activations_[0] + b * activation_stride_;
+    std::uint8_t* row = activations_[0] + b * activation_stride_;
     for (std::size_t i = 0; i < dim; ++i) {
       const InputParams& p = input_params_[i];
-      row[i] = quantize_input(inputs[b * dim + i], p.lo, p.hi, p.mean, p.range, input_scale_);
+      // The first layer reads its bytes as int8 (kernel.h).
+      row[i] = static_cast<std::uint8_t>(
+          quantize_input(inputs[b * dim + i], p.lo, p.hi, p.mean, p.range, input_scale_));
     }
   }
 }

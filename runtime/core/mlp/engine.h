@@ -87,7 +87,7 @@ class Engine {
   float input_scale_ = 0.0F;
   const float* out_scale_ = nullptr;   // output_dim() entries in the arena
   const float* out_offset_ = nullptr;  // output_dim() entries in the arena
-  std::array<std::int8_t*, 2> activations_{};
+  std::array<std::uint8_t*, 2> activations_{};
   std::size_t activation_stride_ = 0;
   std::int32_t* accumulators_ = nullptr;
   std::size_t accumulator_stride_ = 0;

@@ -2,11 +2,11 @@
 // that is the oracle, optimized siblings that must match it bit for bit).
 //
 // Data layout contract, shared by the engine and all kernels:
-// - Activations are int8 rows, one per batch element, `stride` bytes apart, every value in
-//   [-127, 127] (never -128), and in [0, 127] when PreparedLayer::signed_inputs is false (the
-//   inputs of every layer after the first come out of a ReLU). A kernel reads
+// - Activations are byte rows, one per batch element, `stride` bytes apart. The first layer's
+//   inputs are int8 in [-127, 127] (never -128; PreparedLayer::signed_inputs is true); every
+//   later layer's inputs are the previous layer's ReLU outputs, uint8 in [0, 255]. A kernel reads
 //   round_up(inputs, kColBlock) bytes of each input row; the bytes past `inputs` are zero.
-// - A hidden layer writes round_up(outputs, kRowBlock) bytes of each output row; the padding
+// - A hidden layer writes round_up(outputs, kRowBlock) uint8 of each output row; the padding
 //   outputs (whose weights, bias and multiplier are zero) come out as 0.
 // - The output layer writes round_up(outputs, kRowBlock) int32 accumulators per row.
 // - Per-row parameters (bias, multiplier, shift) are padded to round_up(outputs, kRowBlock) with
@@ -34,21 +34,23 @@ struct PreparedLayer {
   const std::int32_t* bias = nullptr;    // kernel-adjusted, round_up(outputs, kRowBlock)
   const std::int32_t* multiplier = nullptr;
   const std::int32_t* shift = nullptr;
-  bool signed_inputs = true;  // false: every input is in [0, 127]
+  bool signed_inputs = true;  // true: int8 inputs in [-127, 127]; false: uint8 in [0, 255]
 };
 
 struct KernelOps {
   KernelId id;
   // Bytes of packed weights for one layer.
   std::size_t (*weight_bytes)(std::uint16_t inputs, std::uint16_t outputs);
-  // Writes the layer's weights in this kernel's layout and its (possibly adjusted) biases.
-  // `bias` has round_up(outputs, kRowBlock) entries; padding entries must be written as well.
-  void (*prepare)(const LayerView& src, std::int8_t* weights, std::int32_t* bias);
+  // Writes the layer's weights in this kernel's layout and its biases, into which a kernel may
+  // fold a correction for the way it reads inputs of this signedness. `bias` has
+  // round_up(outputs, kRowBlock) entries; padding entries must be written as well.
+  void (*prepare)(const LayerView& src, bool signed_inputs, std::int8_t* weights,
+                  std::int32_t* bias);
   // y = relu(requantize(W x + b)) for `batch` rows.
-  void (*hidden_layer)(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-                       std::size_t batch, std::int8_t* y, std::size_t y_stride);
+  void (*hidden_layer)(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                       std::size_t batch, std::uint8_t* y, std::size_t y_stride);
   // acc = W x + b for `batch` rows.
-  void (*output_layer)(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+  void (*output_layer)(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                        std::size_t batch, std::int32_t* acc, std::size_t acc_stride);
 };
 

@@ -16,8 +16,9 @@ namespace acas::mlp {
 enum class OutputRule : std::uint8_t { kArgMax = 0, kArgMin = 1 };
 
 // Fixed-point limits that every kernel relies on to stay exact in its integer types (see
-// requantize.h for the arithmetic): |w| <= 127 so that pairs of int8 products fit in int16, and
-// |bias| <= 2^24 so that acc * multiplier + rounding fits in int64.
+// requantize.h for the arithmetic): |w| <= 127 so that a pair of products of a weight and an
+// input byte (offset to [-128, 127] where a kernel needs signed bytes) fits in int16, and
+// |bias| <= 2^24 so that accumulators stay below 2^26 and acc * multiplier + rounding fits int64.
 inline constexpr std::int32_t kMaxAbsWeight = 127;
 inline constexpr std::int32_t kMaxAbsBias = 1 << 24;
 inline constexpr std::int32_t kMinShift = 1;
@@ -29,7 +30,7 @@ struct LayerView {
   std::uint16_t outputs = 0;
   const std::int8_t* weights = nullptr;  // outputs x inputs, each in [-127, 127]
   const std::int32_t* bias = nullptr;    // outputs, at scale weight_scale[o] * input_scale
-  // Hidden layers: y = relu(round(acc * multiplier[o] / 2^shift[o])) saturated to [0, 127].
+  // Hidden layers: y = relu(round(acc * multiplier[o] / 2^shift[o])) saturated to [0, 255].
   const std::int32_t* multiplier = nullptr;  // outputs, >= 0
   const std::int32_t* shift = nullptr;       // outputs, in [kMinShift, kMaxShift]
   // Output layer: q = float(acc) * out_scale[o] + out_offset[o].

@@ -38,7 +38,8 @@ struct ArenaBuffer {
 };
 
 std::vector<std::int32_t> run(const offline::QuantizedModel& model, const KernelOps& kernel,
-                              const std::vector<std::int8_t>& x, std::size_t batch) {
+                              const std::vector<std::uint8_t>& bytes, std::size_t batch) {
+  const std::vector<std::int8_t> x(bytes.begin(), bytes.end());  // first-layer inputs are int8
   const ModelView view = model.view();
   ArenaBuffer arena(arena_bytes_needed(view, kernel));
   Engine engine;
@@ -61,14 +62,14 @@ class KernelExactness : public ::testing::TestWithParam<KernelId> {
   }
 };
 
-// One hidden layer called directly, so the int8 outputs (not just the last accumulators) and the
-// zero padding are compared, for signed and nonnegative inputs.
+// One hidden layer called directly, so its uint8 outputs (not just the last accumulators) and
+// the zero padding are compared, for int8 (first-layer) and uint8 (later-layer) inputs.
 TEST_P(KernelExactness, HiddenLayerOutputsAndPaddingMatch) {
   const std::uint16_t widths[] = {1, 2, 3, 4, 5, 7, 8, 15, 16, 17, 31, 32, 33, 63, 64, 65, 100, 255, 256, 511, 512};
   std::uint64_t seed = 100;
   for (std::uint16_t in : widths) {
     for (std::uint16_t out : {std::uint16_t{1}, std::uint16_t{9}, std::uint16_t{16}, in}) {
-      for (bool nonnegative : {false, true}) {
+      for (bool hidden_inputs : {false, true}) {
         for (Values values : {Values::kTypical, Values::kSaturating}) {
           ++seed;
           SCOPED_TRACE("in " + std::to_string(in) + " out " + std::to_string(out) + " seed " +
@@ -80,8 +81,8 @@ TEST_P(KernelExactness, HiddenLayerOutputsAndPaddingMatch) {
           const std::size_t stride = round_up(std::max(in, out), config::kAlignment);
           const std::size_t rows = round_up(out, kRowBlock);
           const std::size_t batch = 1 + seed % 9;
-          auto raw = random_inputs(batch, in, seed, nonnegative, values);
-          std::vector<std::int8_t> x(batch * stride, 0);
+          auto raw = random_inputs(batch, in, seed, hidden_inputs, values);
+          std::vector<std::uint8_t> x(batch * stride, 0);
           for (std::size_t b = 0; b < batch; ++b) {
             std::memcpy(&x[b * stride], &raw[b * in], in);
           }
@@ -95,12 +96,12 @@ TEST_P(KernelExactness, HiddenLayerOutputsAndPaddingMatch) {
             // Kernels may use aligned loads: give them 64-byte aligned weights.
             auto* w = reinterpret_cast<std::int8_t*>(
                 round_up(reinterpret_cast<std::uintptr_t>(weights.data()), 64));
-            k.prepare(src, w, bias.data());
+            k.prepare(src, !hidden_inputs, w, bias.data());
             const PreparedLayer layer{in, out, w, bias.data(), multiplier.data(), shift.data(),
-                                      !nonnegative};
-            std::vector<std::int8_t> y(batch * stride, 0x55);
+                                      !hidden_inputs};
+            std::vector<std::uint8_t> y(batch * stride, 0x55);
             k.hidden_layer(layer, x.data(), stride, batch, y.data(), stride);
-            std::vector<std::int8_t> written;
+            std::vector<std::uint8_t> written;
             for (std::size_t b = 0; b < batch; ++b) {
               written.insert(written.end(), y.begin() + b * stride, y.begin() + b * stride + rows);
             }

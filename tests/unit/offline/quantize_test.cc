@@ -111,18 +111,18 @@ TEST(Quantize, ActivationScalesFromCalibration) {
   max.channel_equalization = 0.0;
   const QuantizedModel q = quantize(m, cal, max, &diag);
   EXPECT_FLOAT_EQ(q.input_scale, tensors[0].cwiseAbs().maxCoeff() / 127.0F);
-  EXPECT_NEAR(diag.layers[1].input_scale[0], tensors[1].maxCoeff() / 127.0, 1e-12);
+  EXPECT_NEAR(diag.layers[1].input_scale[0], tensors[1].maxCoeff() / 255.0, 1e-12);
   EXPECT_EQ(diag.layers[0].output_scale, diag.layers[1].input_scale);
   EXPECT_EQ(diag.layers[0].saturated_fraction, 0.0);
 
-  QuantizeOptions per_channel = max;  // each channel's own max maps to 127
+  QuantizeOptions per_channel = max;  // each channel's own max maps to 255
   per_channel.channel_equalization = 1.0;
   QuantizeDiagnostics cdiag;
   quantize(m, cal, per_channel, &cdiag);
   for (Eigen::Index o = 0; o < tensors[1].rows(); ++o) {
     const double channel_max = tensors[1].row(o).maxCoeff();
     if (channel_max > 0) {
-      EXPECT_NEAR(cdiag.layers[0].output_scale[o], channel_max / 127.0, 1e-12);
+      EXPECT_NEAR(cdiag.layers[0].output_scale[o], channel_max / 255.0, 1e-12);
     }
   }
   EXPECT_EQ(cdiag.layers[0].saturated_fraction, 0.0);

@@ -46,10 +46,16 @@ inline void pack_weights(const LayerView& src, std::int8_t* dst) {
   }
 }
 
-// Biases padded with zeros to whole row blocks.
-inline void copy_bias(const LayerView& src, std::int32_t* dst) {
+// Biases padded with zeros to whole row blocks, plus input_offset * (sum of the row's weights).
+// A kernel that feeds the multiplier x + d instead of x (to fit its instruction's operand
+// signedness) passes input_offset = -d: sum (x + d) w - d sum w = sum x w, exact in int32.
+inline void copy_bias(const LayerView& src, std::int32_t input_offset, std::int32_t* dst) {
   for (std::size_t o = 0; o < config::round_up(src.outputs, kRowBlock); ++o) {
-    dst[o] = o < src.outputs ? src.bias[o] : 0;
+    std::int32_t row_sum = 0;
+    for (std::size_t i = 0; o < src.outputs && i < src.inputs; ++i) {
+      row_sum += src.weights[o * src.inputs + i];
+    }
+    dst[o] = o < src.outputs ? src.bias[o] + input_offset * row_sum : 0;
   }
 }
 

@@ -19,9 +19,9 @@ using packed::kBlockBytes;
 // Half a block: 8 rows x 4 inputs, one ymm register.
 constexpr std::size_t kHalfBlockBytes = kBlockBytes / 2;
 
-void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias) {
+void prepare(const LayerView& src, bool /*signed_inputs*/, std::int8_t* weights, std::int32_t* bias) {
   packed::pack_weights(src, weights);
-  packed::copy_bias(src, bias);
+  packed::copy_bias(src, 0, bias);
 }
 
 inline __m256i broadcast_input(const std::int8_t* x) {
@@ -240,14 +240,17 @@ void run(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
   }
 }
 
-void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
-  run<std::int8_t>(layer, x, x_stride, batch, y, y_stride);
+// TRANSITION to the uint8-activation contract: signatures only, arithmetic still int8 [0, 127].
+void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
+  run<std::int8_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch,
+                   reinterpret_cast<std::int8_t*>(y), y_stride);
 }
 
-void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  run<std::int32_t>(layer, x, x_stride, batch, acc, acc_stride);
+  run<std::int32_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch, acc,
+                    acc_stride);
 }
 
 }  // namespace

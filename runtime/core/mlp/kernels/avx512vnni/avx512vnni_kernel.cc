@@ -29,9 +29,9 @@ using packed::kBlockBytes;
 // and wrap-around addition is exact anyway, so the final sum equals the reference's.
 constexpr std::int32_t kInputOffset = 128;
 
-void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias) {
+void prepare(const LayerView& src, bool /*signed_inputs*/, std::int8_t* weights, std::int32_t* bias) {
   packed::pack_weights(src, weights);
-  packed::copy_bias(src, bias);
+  packed::copy_bias(src, 0, bias);
   for (std::size_t o = 0; o < src.outputs; ++o) {
     const std::int8_t* row = src.weights + o * src.inputs;
     std::int32_t sum = 0;
@@ -235,14 +235,17 @@ void run(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
   }
 }
 
-void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
-  run<std::int8_t>(layer, x, x_stride, batch, y, y_stride);
+// TRANSITION to the uint8-activation contract: signatures only, arithmetic still int8 [0, 127].
+void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
+  run<std::int8_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch,
+                   reinterpret_cast<std::int8_t*>(y), y_stride);
 }
 
-void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  run<std::int32_t>(layer, x, x_stride, batch, acc, acc_stride);
+  run<std::int32_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch, acc,
+                    acc_stride);
 }
 
 }  // namespace

@@ -17,11 +17,25 @@ namespace acas::mlp::neon {
 
 // The shared packed layout of kernels/packed_layout.h; the two Arm kernels use it unchanged.
 std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs);
-void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias);
+
+// Both Arm kernels multiply signed x signed (SMULL/SMLAL, SDOT), so they feed uint8 inputs
+// (signed_inputs false: ReLU outputs in [0, 255]) as x ^ 0x80 = x - 128, an int8 in [-128, 127],
+// and prepare folds the difference into the bias: bias + 128 * rowsum(W). int8 inputs (the first
+// layer) are fed unchanged, with the bias unchanged.
+inline constexpr std::int32_t kUnsignedInputOffset = 128;
+void prepare(const LayerView& src, bool signed_inputs, std::int8_t* weights, std::int32_t* bias);
+
+// The byte XORed into every uint8 input byte before the signed multiply (x ^ 0x80 read as int8 is
+// x - 128); int8 inputs get 0, i.e. are fed unchanged. The padding bytes past `inputs` (zero)
+// become -128 for uint8 inputs, but their packed weights are zero, so they still add nothing.
+// (A constant, not an inline function: nothing from this header may be emitted in the +dotprod
+// translation unit.)
+inline constexpr std::uint8_t kUnsignedInputFlip = 0x80;
 
 // y[0..15] = requantize_relu(acc[r], multiplier[r], shift[r]) for the 16 rows of one row block,
-// lanes 0..3 of a0 being rows 0..3, a1 rows 4..7 and so on. Bit-exact with requantize.h.
+// lanes 0..3 of a0 being rows 0..3, a1 rows 4..7 and so on; uint8 in [0, 255]. Bit-exact with
+// requantize.h.
 void requantize_store16(int32x4_t a0, int32x4_t a1, int32x4_t a2, int32x4_t a3,
-                        const std::int32_t* multiplier, const std::int32_t* shift, std::int8_t* y);
+                        const std::int32_t* multiplier, const std::int32_t* shift, std::uint8_t* y);
 
 }  // namespace acas::mlp::neon

@@ -5,8 +5,10 @@
 // weights of 16 output rows, four NEON registers w[j] of 4 rows x 4 inputs each. The group's four
 // input bytes are replicated to all four 32-bit lanes of a register, so that byte r*4+k of w[j]
 // meets input k. SMULL/SMLAL multiply int8 halves into int16 lanes; SADALP adds adjacent int16
-// pairs into int32 accumulators. Every step is exact (see the bounds at each step), and integer
-// addition is associative, so the order of the sums does not matter: the result is the
+// pairs into int32 accumulators. uint8 inputs (hidden layers' ReLU outputs, [0, 255]) are fed as
+// x ^ 0x80 = x - 128 in [-128, 127], and prepare added 128 * rowsum(W) to the bias; int8 inputs
+// (first layer) are fed as they are. Every step is exact (see the bounds at each step), and
+// integer addition is associative, so the order of the sums does not matter: the result is the
 // reference's accumulator bit for bit.
 #include <arm_neon.h>
 
@@ -28,10 +30,12 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
   return packed::weight_bytes(inputs, outputs);
 }
 
-void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias) {
+void prepare(const LayerView& src, bool signed_inputs, std::int8_t* weights, std::int32_t* bias) {
   packed::pack_weights(src, weights);
-  // Signed x signed products need no bias correction (unlike an unsigned x signed VNNI kernel).
-  packed::copy_bias(src, bias);
+  // int8 inputs go to the signed multiply unchanged: no correction. uint8 inputs go in as
+  // x - 128, so the bias gets + 128 * rowsum(W): sum (x - 128) w + 128 sum w = sum x w.
+  // |128 * rowsum| <= 128 * 127 * kMaxWidth < 2^23, so the corrected bias stays below 2^25.
+  packed::copy_bias(src, signed_inputs ? 0 : kUnsignedInputOffset, bias);
 }
 
 namespace {
@@ -44,7 +48,7 @@ namespace {
 //   (p + 2^(s-1)) >> s computed without intermediate overflow, which is exactly the reference's
 //   rounding for p >= 0 (the reference's own sum stays below 2^63 under kMaxAbsBias).
 // - SQXTN to int32: values are >= 0, so saturation only clamps large results, which the next
-//   saturating narrows would clamp to 127 anyway.
+//   saturating narrows would clamp to 255 anyway.
 int32x4_t requantize4(int32x4_t acc, const std::int32_t* multiplier, const std::int32_t* shift) {
   const int32x4_t positive = vmaxq_s32(acc, vdupq_n_s32(0));
   const int32x4_t m = vld1q_s32(multiplier);
@@ -59,16 +63,17 @@ int32x4_t requantize4(int32x4_t acc, const std::int32_t* multiplier, const std::
 }  // namespace
 
 void requantize_store16(int32x4_t a0, int32x4_t a1, int32x4_t a2, int32x4_t a3,
-                        const std::int32_t* multiplier, const std::int32_t* shift, std::int8_t* y) {
+                        const std::int32_t* multiplier, const std::int32_t* shift, std::uint8_t* y) {
   const int32x4_t r0 = requantize4(a0, multiplier + 0, shift + 0);
   const int32x4_t r1 = requantize4(a1, multiplier + 4, shift + 4);
   const int32x4_t r2 = requantize4(a2, multiplier + 8, shift + 8);
   const int32x4_t r3 = requantize4(a3, multiplier + 12, shift + 12);
-  // All values are >= 0, so the saturating narrows int32 -> int16 -> int8 compute exactly
-  // min(value, 127), the reference's saturation.
+  // All values are >= 0. SQXTN int32 -> int16 gives min(value, 32767); SQXTUN int16 -> uint8
+  // (signed in, unsigned saturation) then gives min(value, 255) = kMaxActivation, the
+  // reference's saturation.
   const int16x8_t h01 = vqmovn_high_s32(vqmovn_s32(r0), r1);
   const int16x8_t h23 = vqmovn_high_s32(vqmovn_s32(r2), r3);
-  vst1q_s8(y, vqmovn_high_s16(vqmovn_s16(h01), h23));
+  vst1q_u8(y, vqmovun_high_s16(vqmovun_s16(h01), h23));
 }
 
 }  // namespace neon
@@ -86,8 +91,9 @@ constexpr std::size_t kTileRows = 2;
 struct Tile {
   const std::int8_t* weights;  // block (rb, 0); the row block's groups follow contiguously
   std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
-  const std::int8_t* x;        // first input row of the tile
+  const std::uint8_t* x;       // first input row of the tile
   std::size_t x_stride;
+  std::uint8_t flip;           // XORed into every input byte: kUnsignedInputFlip or 0
 };
 
 // Partial sums of one batch row: lo[j] lanes are (row 4j, inputs k0+k1), (4j, k2+k3),
@@ -102,17 +108,20 @@ struct Partial {
 // two_groups), they get the accumulators through memory and the loop turns into loads and
 // stores; inlined, the accumulators stay in registers.
 
-// Input bytes 4g..4g+3 of a row in all four 32-bit lanes. memcpy: the row is int8, and may be
-// at any alignment.
-[[gnu::always_inline]] inline int8x16_t replicate_group(const std::int8_t* x_row, std::size_t g) {
-  std::int32_t four = 0;
+// Input bytes 4g..4g+3 of a row, XORed with `flip`, in all four 32-bit lanes. memcpy: the row
+// is bytes, and may be at any alignment.
+[[gnu::always_inline]] inline int8x16_t replicate_group(const std::uint8_t* x_row, std::size_t g,
+                                                        std::uint8_t flip) {
+  std::uint32_t four = 0;
   std::memcpy(&four, x_row + g * 4, sizeof four);
-  return vreinterpretq_s8_s32(vdupq_n_s32(four));
+  four ^= std::uint32_t{flip} * 0x01010101U;
+  return vreinterpretq_s8_u32(vdupq_n_u32(four));
 }
 
-// Two groups at once. Each int16 lane holds two products; |x| <= 127 and |w| <= 127 (kernel.h,
-// kMaxAbsWeight), so |x*w| <= 16129 and a sum of two is at most 32258 < 32767: exact in int16.
-// SADALP then widens into int32, where the whole dot product fits (|acc| < 2^25).
+// Two groups at once. Each int16 lane holds two products; the fed inputs are in [-128, 127]
+// (x - 128 for uint8 x, or int8 x in [-127, 127]) and |w| <= 127 (kMaxAbsWeight), so
+// |x*w| <= 128 * 127 = 16256 and a sum of two is at most 32512 < 32767: exact in int16.
+// SADALP then widens into int32, where the whole dot product fits (< 2^25 with the bias).
 template <std::size_t kRows>
 [[gnu::always_inline]] inline void two_groups(const std::int8_t* w, const int8x16_t (&xa)[kRows],
                                               const int8x16_t (&xb)[kRows], Partial (&acc)[kRows]) {
@@ -159,11 +168,13 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
   // bytes the contract lets a kernel read, because both groups exist). Two, not four: with four
   // groups per iteration GCC 12 kept three times as many of the 2-row tile's accumulators on the
   // stack (see README.md).
+  const uint8x8_t flip = vdup_n_u8(t.flip);
   for (; g + 2 <= t.groups; g += 2) {
     int8x16_t xa[kRows];
     int8x16_t xb[kRows];
     for (std::size_t r = 0; r < kRows; ++r) {
-      const int32x2_t two = vreinterpret_s32_s8(vld1_s8(t.x + r * t.x_stride + g * 4));
+      const int32x2_t two =
+          vreinterpret_s32_u8(veor_u8(vld1_u8(t.x + r * t.x_stride + g * 4), flip));
       xa[r] = vreinterpretq_s8_s32(vdupq_lane_s32(two, 0));
       xb[r] = vreinterpretq_s8_s32(vdupq_lane_s32(two, 1));
     }
@@ -173,7 +184,7 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
   if (g < t.groups) {
     int8x16_t xa[kRows];
     for (std::size_t r = 0; r < kRows; ++r) {
-      xa[r] = replicate_group(t.x + r * t.x_stride, g);
+      xa[r] = replicate_group(t.x + r * t.x_stride, g, t.flip);
     }
     one_group<kRows>(w, xa, acc);
   }
@@ -186,7 +197,7 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
 }
 
 template <std::size_t kRows>
-void hidden_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::int8_t* y,
+void hidden_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::uint8_t* y,
                  std::size_t y_stride) {
   int32x4_t acc[kRows][4];
   dot_tile<kRows>(t, layer.bias + rb * kRowBlock, acc);
@@ -212,37 +223,39 @@ void output_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std:
 // Row block outer, batch tiles inner: one row block's weights (at most 8 KiB) stay in L1 while
 // every batch row passes over them. Bounds: row_blocks <= kMaxWidth / 16 and groups <=
 // kMaxWidth / 4 (the engine validated the widths), batch <= kMaxBatch (Engine::check_call).
-void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
+void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
   const std::size_t n_groups = packed::groups(layer.inputs);
   const std::size_t blocks = packed::row_blocks(layer.outputs);
+  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
   for (std::size_t rb = 0; rb < blocks; ++rb) {
     const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
     std::size_t b = 0;
     for (; b + kTileRows <= batch; b += kTileRows) {
-      hidden_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb,
+      hidden_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
                              y + b * y_stride, y_stride);
     }
     if (b < batch) {
-      hidden_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb, y + b * y_stride,
+      hidden_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb, y + b * y_stride,
                      y_stride);
     }
   }
 }
 
-void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
   const std::size_t n_groups = packed::groups(layer.inputs);
   const std::size_t blocks = packed::row_blocks(layer.outputs);
+  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
   for (std::size_t rb = 0; rb < blocks; ++rb) {
     const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
     std::size_t b = 0;
     for (; b + kTileRows <= batch; b += kTileRows) {
-      output_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb,
+      output_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
                              acc + b * acc_stride, acc_stride);
     }
     if (b < batch) {
-      output_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb, acc + b * acc_stride,
+      output_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb, acc + b * acc_stride,
                      acc_stride);
     }
   }

@@ -5,8 +5,11 @@
 // of w[j] is row 4j+i's four weights of the group. SDOT by element multiplies each lane's four
 // int8 weights with the group's four int8 inputs (one 32-bit lane of a 16-byte input load) and
 // adds the four products to that lane's int32 accumulator: one instruction per 4 rows x 4 inputs.
-// Signed x signed, so no bias correction; |W x + b| < 2^25 fits int32, so every partial sum is
-// exact and the result is the reference's accumulator bit for bit, whatever the summation order.
+// Signed x signed: uint8 inputs (hidden layers' ReLU outputs, [0, 255]) are fed as
+// x ^ 0x80 = x - 128 in [-128, 127], and the shared prepare added 128 * rowsum(W) to the bias;
+// int8 inputs (first layer) are fed unchanged. Every partial sum (corrected bias plus products)
+// is below 2^25 in magnitude, so int32 never wraps and the result is the reference's accumulator
+// bit for bit, whatever the summation order.
 #include <arm_neon.h>
 
 #include <cstddef>
@@ -36,8 +39,9 @@ constexpr std::size_t kTileRows = 4;
 struct Tile {
   const std::int8_t* weights;  // block (rb, 0); the row block's groups follow contiguously
   std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
-  const std::int8_t* x;        // first input row of the tile
+  const std::uint8_t* x;       // first input row of the tile
   std::size_t x_stride;
+  std::uint8_t flip;           // XORed into every input byte: neon::kUnsignedInputFlip or 0
 };
 
 // Accumulators of one batch row: acc[j] lanes are rows 4j..4j+3 of the row block. A tile of one
@@ -79,12 +83,14 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
   }
   const std::int8_t* w = t.weights;
   std::size_t g = 0;
+  const uint8x16_t flip = vdupq_n_u8(t.flip);
   // Four groups per 16-byte input load; the load stays inside the round_up(inputs, 4) bytes the
-  // contract lets a kernel read, because all four groups exist.
+  // contract lets a kernel read, because all four groups exist. One EOR per load applies the
+  // x - 128 of uint8 inputs (a no-op XOR with 0 for int8 inputs).
   for (; g + 4 <= t.groups; g += 4) {
     int8x16_t four[kRows];
     for (std::size_t r = 0; r < kRows; ++r) {
-      four[r] = vld1q_s8(t.x + r * t.x_stride + g * 4);
+      four[r] = vreinterpretq_s8_u8(veorq_u8(vld1q_u8(t.x + r * t.x_stride + g * 4), flip));
     }
     group_lane<kRows, 0, false>(w, four, a);
     group_lane<kRows, 1, true>(w + kBlockBytes, four, a);
@@ -92,14 +98,15 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
     group_lane<kRows, 3, true>(w + 3 * kBlockBytes, four, a);
     w += 4 * kBlockBytes;
   }
-  // At most three groups left: 4 input bytes each, put in lane 0 (memcpy: int8 rows, any
-  // alignment).
+  // At most three groups left: 4 input bytes each, XORed with the flip, put in lane 0 (memcpy:
+  // byte rows, any alignment).
+  const std::uint32_t flip4 = std::uint32_t{t.flip} * 0x01010101U;
   for (; g < t.groups; ++g) {
     int8x16_t four[kRows];
     for (std::size_t r = 0; r < kRows; ++r) {
-      std::int32_t bytes = 0;
+      std::uint32_t bytes = 0;
       std::memcpy(&bytes, t.x + r * t.x_stride + g * 4, sizeof bytes);
-      four[r] = vreinterpretq_s8_s32(vdupq_n_s32(bytes));
+      four[r] = vreinterpretq_s8_u32(vdupq_n_u32(bytes ^ flip4));
     }
     group_lane<kRows, 0, false>(w, four, a);
     w += kBlockBytes;
@@ -112,7 +119,7 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
 }
 
 template <std::size_t kRows>
-void hidden_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::int8_t* y,
+void hidden_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::uint8_t* y,
                  std::size_t y_stride) {
   int32x4_t acc[kRows][4];
   dot_tile<kRows>(t, layer.bias + rb * kRowBlock, acc);
@@ -139,18 +146,19 @@ void output_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std:
 // every batch row passes over them. Bounds: row_blocks <= kMaxWidth / 16 and groups <=
 // kMaxWidth / 4 (the engine validated the widths), batch <= kMaxBatch (Engine::check_call).
 // The 0..3 rows left after the full tiles get a tile of their own size.
-void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
+void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
   const std::size_t n_groups = packed::groups(layer.inputs);
   const std::size_t blocks = packed::row_blocks(layer.outputs);
+  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
   for (std::size_t rb = 0; rb < blocks; ++rb) {
     const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
     std::size_t b = 0;
     for (; b + kTileRows <= batch; b += kTileRows) {
-      hidden_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb,
+      hidden_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
                              y + b * y_stride, y_stride);
     }
-    const Tile rest{w, n_groups, x + b * x_stride, x_stride};
+    const Tile rest{w, n_groups, x + b * x_stride, x_stride, flip};
     switch (batch - b) {
       case 3:
         hidden_tile<3>(rest, layer, rb, y + b * y_stride, y_stride);
@@ -167,18 +175,19 @@ void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t 
   }
 }
 
-void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
   const std::size_t n_groups = packed::groups(layer.inputs);
   const std::size_t blocks = packed::row_blocks(layer.outputs);
+  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
   for (std::size_t rb = 0; rb < blocks; ++rb) {
     const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
     std::size_t b = 0;
     for (; b + kTileRows <= batch; b += kTileRows) {
-      output_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride}, layer, rb,
+      output_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
                              acc + b * acc_stride, acc_stride);
     }
-    const Tile rest{w, n_groups, x + b * x_stride, x_stride};
+    const Tile rest{w, n_groups, x + b * x_stride, x_stride, flip};
     switch (batch - b) {
       case 3:
         output_tile<3>(rest, layer, rb, acc + b * acc_stride, acc_stride);
@@ -197,8 +206,9 @@ void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t 
 
 }  // namespace
 
-// Same packed layout as the baseline kernel, so its prepare (compiled for the baseline, see
-// neon/neon_common.h) is used unchanged.
+// Same packed layout and the same x ^ 0x80 input offset as the baseline kernel, so its prepare
+// (compiled for the baseline, see neon/neon_common.h), bias correction included, is used
+// unchanged.
 const KernelOps kNeonDotKernel{KernelId::kNeonDot, neon::weight_bytes, neon::prepare, hidden_layer,
                                output_layer};
 

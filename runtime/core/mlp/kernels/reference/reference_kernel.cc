@@ -17,34 +17,40 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
   return std::size_t{inputs} * outputs;
 }
 
-void prepare(const LayerView& src, std::int8_t* weights, std::int32_t* bias) {
+void prepare(const LayerView& src, bool /*signed_inputs*/, std::int8_t* weights,
+             std::int32_t* bias) {
   std::memcpy(weights, src.weights, weight_bytes(src.inputs, src.outputs));
-  packed::copy_bias(src, bias);
+  packed::copy_bias(src, 0, bias);
 }
 
-std::int32_t dot(const PreparedLayer& layer, const std::int8_t* x, std::size_t o) {
+// An input byte as the layer defines it: int8 for the first layer, uint8 after a ReLU.
+std::int32_t input_value(const PreparedLayer& layer, std::uint8_t byte) {
+  return layer.signed_inputs ? std::int32_t{static_cast<std::int8_t>(byte)} : std::int32_t{byte};
+}
+
+std::int32_t dot(const PreparedLayer& layer, const std::uint8_t* x, std::size_t o) {
   const std::int8_t* w = layer.weights + o * layer.inputs;
   std::int32_t acc = layer.bias[o];
   for (std::size_t i = 0; i < layer.inputs; ++i) {
-    acc += std::int32_t{w[i]} * std::int32_t{x[i]};
+    acc += std::int32_t{w[i]} * input_value(layer, x[i]);
   }
   return acc;
 }
 
-void hidden_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int8_t* y, std::size_t y_stride) {
+void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
   const std::size_t rows = round_up(layer.outputs, kRowBlock);
   for (std::size_t b = 0; b < batch; ++b) {
     for (std::size_t o = 0; o < rows; ++o) {
       y[b * y_stride + o] =
           o < layer.outputs
               ? requantize_relu(dot(layer, x + b * x_stride, o), layer.multiplier[o], layer.shift[o])
-              : std::int8_t{0};
+              : std::uint8_t{0};
     }
   }
 }
 
-void output_layer(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
   const std::size_t rows = round_up(layer.outputs, kRowBlock);
   for (std::size_t b = 0; b < batch; ++b) {
