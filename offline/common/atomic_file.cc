@@ -16,8 +16,8 @@ namespace acas::offline {
 namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& step, int error) {
-  throw std::runtime_error("cannot write '" + path.string() + "': " + step + " failed: " +
-                           std::strerror(error));
+  throw std::runtime_error("cannot write '" + path.string() + "': " + step +
+                           " failed: " + std::strerror(error));
 }
 
 // Closes the descriptor and removes the temporary unless released (i.e. renamed into place).
@@ -98,8 +98,7 @@ void write_file_atomically(const std::filesystem::path& path, std::span<const st
   }
 }
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view text,
-                           mode_t mode) {
+void write_file_atomically(const std::filesystem::path& path, std::string_view text, mode_t mode) {
   write_file_atomically(path, std::as_bytes(std::span(text.data(), text.size())), mode);
 }
 

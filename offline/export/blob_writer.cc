@@ -85,7 +85,8 @@ std::vector<std::uint8_t> write_blob(const BlobContents& contents, const Signing
   header.total_bytes = static_cast<std::uint32_t>(layout.total_bytes);
 
   std::vector<std::uint8_t> out(layout.total_bytes, 0);
-  blob::encode_header(header, std::span<std::uint8_t, blob::kHeaderBytes>(out.data(), blob::kHeaderBytes));
+  blob::encode_header(header,
+                      std::span<std::uint8_t, blob::kHeaderBytes>(out.data(), blob::kHeaderBytes));
   put(out, layout.input[blob::kInputLo], model.input_lo);
   put(out, layout.input[blob::kInputHi], model.input_hi);
   put(out, layout.input[blob::kInputMean], model.input_mean);

@@ -80,9 +80,9 @@ void FloatMlp::validate() const {
               std::to_string(kMaxWidth) + "]");
     }
     if (l > 0 && layer.weights.cols() != layers_[l - 1].weights.rows()) {
-      invalid(name + " takes " + std::to_string(layer.weights.cols()) +
-              " inputs but layer " + std::to_string(l - 1) + " has " +
-              std::to_string(layers_[l - 1].weights.rows()) + " outputs");
+      invalid(name + " takes " + std::to_string(layer.weights.cols()) + " inputs but layer " +
+              std::to_string(l - 1) + " has " + std::to_string(layers_[l - 1].weights.rows()) +
+              " outputs");
     }
     if (!layer.weights.allFinite()) {
       invalid(name + " weights hold a non-finite value");

@@ -5,10 +5,9 @@
 // -> per-output affine (y * scale + offset). Matrices hold one sample per column.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "runtime/core/mlp/model_view.h"
 

@@ -21,7 +21,6 @@ constexpr const char* kWhatToDo =
     " The file is damaged or was not written by this toolchain: re-create it (acas import-nnet, "
     "or save the trained model again).";
 
-
 class Writer {
  public:
   void bytes(const void* data, std::size_t n) {
@@ -146,8 +145,11 @@ FloatMlp deserialize_float_model(std::span<const std::byte> bytes, const std::st
   }
   const std::uint16_t version = r.u16();
   if (version != kFloatModelFormatVersion) {
-    r.fail("format version " + std::to_string(version) + " is not supported; this toolchain reads "
-           "version " + std::to_string(kFloatModelFormatVersion), 8);
+    r.fail("format version " + std::to_string(version) +
+               " is not supported; this toolchain reads "
+               "version " +
+               std::to_string(kFloatModelFormatVersion),
+           8);
   }
   const std::uint16_t observation_version = r.u16();
   const std::uint8_t rule = r.u8();
@@ -163,7 +165,8 @@ FloatMlp deserialize_float_model(std::span<const std::byte> bytes, const std::st
   const std::uint32_t num_layers = r.u32();
   if (num_layers < 1 || num_layers > FloatMlp::kMaxLayers) {
     r.fail("layer count " + std::to_string(num_layers) + " is outside [1, " +
-           std::to_string(FloatMlp::kMaxLayers) + "]", 16);
+               std::to_string(FloatMlp::kMaxLayers) + "]",
+           16);
   }
   std::vector<Eigen::Index> dims;
   std::uint64_t floats = 0;
@@ -172,19 +175,22 @@ FloatMlp deserialize_float_model(std::span<const std::byte> bytes, const std::st
     const std::uint32_t d = r.u32();
     if (d < 1 || d > FloatMlp::kMaxWidth) {
       r.fail("width " + std::to_string(d) + " of " +
-             (l == 0 ? std::string("the input") : "layer " + std::to_string(l - 1)) +
-             " is outside [1, " + std::to_string(FloatMlp::kMaxWidth) + "]", at);
+                 (l == 0 ? std::string("the input") : "layer " + std::to_string(l - 1)) +
+                 " is outside [1, " + std::to_string(FloatMlp::kMaxWidth) + "]",
+             at);
     }
     if (l > 0) {
       floats += std::uint64_t{d} * static_cast<std::uint64_t>(dims.back()) + d;
     }
     dims.push_back(d);
   }
-  floats += 4 * static_cast<std::uint64_t>(dims.front()) + 2 * static_cast<std::uint64_t>(dims.back());
+  floats +=
+      4 * static_cast<std::uint64_t>(dims.front()) + 2 * static_cast<std::uint64_t>(dims.back());
   const std::uint64_t expected = r.offset() + 4 * floats + kCrcBytes;
   if (bytes.size() != expected) {
     r.fail("file has " + std::to_string(bytes.size()) + " bytes but its header declares " +
-           std::to_string(expected) + (bytes.size() < expected ? " (truncated)" : " (trailing bytes)"),
+               std::to_string(expected) +
+               (bytes.size() < expected ? " (truncated)" : " (trailing bytes)"),
            bytes.size() < expected ? bytes.size() : expected);
   }
   const std::size_t crc_at = bytes.size() - kCrcBytes;
@@ -213,8 +219,9 @@ FloatMlp deserialize_float_model(std::span<const std::byte> bytes, const std::st
     const std::string name = "layer " + std::to_string(l);
     const Eigen::VectorXf flat = r.vector(rows * cols, name + " weight");
     DenseLayer layer;
-    layer.weights = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic,
-                                                  Eigen::RowMajor>>(flat.data(), rows, cols);
+    layer.weights =
+        Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            flat.data(), rows, cols);
     layer.bias = r.vector(rows, name + " bias");
     layers.push_back(std::move(layer));
   }

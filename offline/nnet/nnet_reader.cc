@@ -62,8 +62,9 @@ class NnetLines {
     while (std::getline(in_, line_)) {
       ++line_number_;
       if (!trim(line_).empty()) {
-        fail("unexpected content after the last bias of the output layer; the layer sizes "
-             "declare fewer values than the file holds");
+        fail(
+            "unexpected content after the last bias of the output layer; the layer sizes "
+            "declare fewer values than the file holds");
       }
     }
   }
@@ -90,8 +91,8 @@ class NnetLines {
       fail("'" + std::string(field) + "' is not an integer; expected " + what);
     }
     if (value < min || value > max) {
-      fail(what + " is " + std::to_string(value) + ", expected a value in [" +
-           std::to_string(min) + ", " + std::to_string(max) + "]");
+      fail(what + " is " + std::to_string(value) + ", expected a value in [" + std::to_string(min) +
+           ", " + std::to_string(max) + "]");
     }
     return value;
   }
@@ -164,9 +165,9 @@ FloatMlp read_nnet(std::istream& stream, const std::string& source) {
   const long long output_size = lines.integer(counts[2], "outputSize", 1, kMaxNnetWidth);
   const long long max_size = lines.integer(counts[3], "maxLayerSize", 1, kMaxNnetWidth);
 
-  const auto size_fields = lines.fields(static_cast<std::size_t>(num_layers + 1),
-                                        "the layer sizes (numLayers + 1 = " +
-                                            std::to_string(num_layers + 1) + " values)");
+  const auto size_fields = lines.fields(
+      static_cast<std::size_t>(num_layers + 1),
+      "the layer sizes (numLayers + 1 = " + std::to_string(num_layers + 1) + " values)");
   std::vector<Eigen::Index> sizes;
   for (std::size_t i = 0; i < size_fields.size(); ++i) {
     sizes.push_back(static_cast<Eigen::Index>(
@@ -174,10 +175,11 @@ FloatMlp read_nnet(std::istream& stream, const std::string& source) {
   }
   if (sizes.front() != input_size || sizes.back() != output_size ||
       *std::max_element(sizes.begin(), sizes.end()) != max_size) {
-    lines.fail("layer sizes disagree with the counts line: expected the first size to be "
-               "inputSize (" + std::to_string(input_size) + "), the last outputSize (" +
-               std::to_string(output_size) + ") and the largest maxLayerSize (" +
-               std::to_string(max_size) + ")");
+    lines.fail(
+        "layer sizes disagree with the counts line: expected the first size to be "
+        "inputSize (" +
+        std::to_string(input_size) + "), the last outputSize (" + std::to_string(output_size) +
+        ") and the largest maxLayerSize (" + std::to_string(max_size) + ")");
   }
 
   lines.fields(1, "the legacy flag (one value, e.g. 0)");
@@ -188,7 +190,8 @@ FloatMlp read_nnet(std::istream& stream, const std::string& source) {
   if ((norm.lo.array() > norm.hi.array()).any()) {
     lines.fail("an input maximum is below its minimum");
   }
-  const Eigen::VectorXf means = lines.numbers(in + 1, "means (inputSize values, then one output mean)");
+  const Eigen::VectorXf means =
+      lines.numbers(in + 1, "means (inputSize values, then one output mean)");
   norm.mean = means.head(input_size);
   const Eigen::VectorXf ranges =
       lines.numbers(in + 1, "ranges (inputSize values, then one output range)");
@@ -205,11 +208,12 @@ FloatMlp read_nnet(std::istream& stream, const std::string& source) {
     const Eigen::Index rows = sizes[l + 1];
     DenseLayer layer{Eigen::MatrixXf(rows, cols), Eigen::VectorXf(rows)};
     for (Eigen::Index o = 0; o < rows; ++o) {
-      layer.weights.row(o) = lines.numbers(static_cast<std::size_t>(cols),
-                                           "weights of layer " + std::to_string(l) + ", neuron " +
-                                               std::to_string(o) + " (" + std::to_string(cols) +
-                                               " values, one per input neuron)")
-                                 .transpose();
+      layer.weights.row(o) =
+          lines
+              .numbers(static_cast<std::size_t>(cols),
+                       "weights of layer " + std::to_string(l) + ", neuron " + std::to_string(o) +
+                           " (" + std::to_string(cols) + " values, one per input neuron)")
+              .transpose();
     }
     for (Eigen::Index o = 0; o < rows; ++o) {
       layer.bias[o] = lines.numbers(1, "bias of layer " + std::to_string(l) + ", neuron " +

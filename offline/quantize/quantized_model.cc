@@ -12,8 +12,8 @@ mlp::ModelView QuantizedModel::view() const {
   }
   mlp::ModelView v;
   v.num_layers = static_cast<std::uint16_t>(layers.size());
-  v.input = mlp::InputView{input_lo.data(), input_hi.data(), input_mean.data(),
-                           input_range.data(), input_scale};
+  v.input = mlp::InputView{input_lo.data(), input_hi.data(), input_mean.data(), input_range.data(),
+                           input_scale};
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const QuantizedLayer& q = layers[l];
     v.layers[l] = mlp::LayerView{q.inputs,

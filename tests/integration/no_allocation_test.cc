@@ -86,24 +86,48 @@ void HEAP_HOOK(free)(void* p) {
 }
 }
 
-void* operator new(std::size_t n) { return checked(HEAP_HOOK(malloc)(n)); }
-void* operator new[](std::size_t n) { return checked(HEAP_HOOK(malloc)(n)); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return HEAP_HOOK(malloc)(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return HEAP_HOOK(malloc)(n); }
+void* operator new(std::size_t n) {
+  return checked(HEAP_HOOK(malloc)(n));
+}
+void* operator new[](std::size_t n) {
+  return checked(HEAP_HOOK(malloc)(n));
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return HEAP_HOOK(malloc)(n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return HEAP_HOOK(malloc)(n);
+}
 void* operator new(std::size_t n, std::align_val_t a) {
   return checked(HEAP_HOOK(aligned_alloc)(static_cast<std::size_t>(a), n));
 }
 void* operator new[](std::size_t n, std::align_val_t a) {
   return checked(HEAP_HOOK(aligned_alloc)(static_cast<std::size_t>(a), n));
 }
-void operator delete(void* p) noexcept { HEAP_HOOK(free)(p); }
-void operator delete[](void* p) noexcept { HEAP_HOOK(free)(p); }
-void operator delete(void* p, std::size_t) noexcept { HEAP_HOOK(free)(p); }
-void operator delete[](void* p, std::size_t) noexcept { HEAP_HOOK(free)(p); }
-void operator delete(void* p, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { HEAP_HOOK(free)(p); }
+void operator delete(void* p) noexcept {
+  HEAP_HOOK(free)(p);
+}
+void operator delete[](void* p) noexcept {
+  HEAP_HOOK(free)(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  HEAP_HOOK(free)(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  HEAP_HOOK(free)(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  HEAP_HOOK(free)(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  HEAP_HOOK(free)(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  HEAP_HOOK(free)(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  HEAP_HOOK(free)(p);
+}
 
 namespace acas {
 namespace {
@@ -145,7 +169,8 @@ void run_armed(const std::vector<std::uint16_t>& dims, std::size_t inferences) {
             mlp::DispatchStatus::kOk);
   std::vector<std::byte> arena(config::kArenaBytes);
   blob::Loader loader;
-  ASSERT_EQ(loader.load(bytes, trusted, blob::kAnyObservation, *kernel, arena), blob::BlobStatus::kOk);
+  ASSERT_EQ(loader.load(bytes, trusted, blob::kAnyObservation, *kernel, arena),
+            blob::BlobStatus::kOk);
   ASSERT_EQ(loader.state(), blob::LoaderState::kArmed);
 
   // Inputs and outputs are prepared before the trap: the caller's buffers, like the flight
@@ -168,7 +193,8 @@ void run_armed(const std::vector<std::uint16_t>& dims, std::size_t inferences) {
       const std::size_t offset = (call * 7) % (config::kMaxBatch - batch + 1);
       const std::span<const float> in(&inputs[offset * dims.front()], batch * dims.front());
       failures += engine.infer(in, batch, q) == mlp::EngineStatus::kOk ? 0 : 1;
-      advisory_sum += mlp::select_output(std::span<const float>(q.data(), dims.back()), engine.rule());
+      advisory_sum +=
+          mlp::select_output(std::span<const float>(q.data(), dims.back()), engine.rule());
       done += batch;
     }
   }
@@ -180,7 +206,9 @@ void run_armed(const std::vector<std::uint16_t>& dims, std::size_t inferences) {
   EXPECT_LT(advisory_sum, done * dims.back());  // keeps the loop's work observable
 }
 
-TEST(NoAllocation, HundredThousandInferencesAfterArming) { run_armed({25, 64, 64, 64, 9}, 100000); }
+TEST(NoAllocation, HundredThousandInferencesAfterArming) {
+  run_armed({25, 64, 64, 64, 9}, 100000);
+}
 
 TEST(NoAllocation, PaperShapeAfterArming) {
   run_armed({25, 512, 512, 512, 512, 512, 512, 512, 9}, 2000);

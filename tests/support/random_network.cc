@@ -38,8 +38,9 @@ offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, s
     for (std::uint16_t o = 0; o < layer.outputs; ++o) {
       layer.bias.push_back(bias(rng));
       if (hidden) {
-        const double m = values == Values::kSaturating ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
-                                                       : 128.0 / acc_sd * std::exp2(spread(rng));
+        const double m = values == Values::kSaturating
+                             ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
+                             : 128.0 / acc_sd * std::exp2(spread(rng));
         const offline::FixedMultiplier fixed = offline::encode_multiplier(m);
         layer.multiplier.push_back(fixed.multiplier);
         layer.shift.push_back(fixed.shift);
@@ -62,8 +63,8 @@ std::vector<std::uint8_t> random_inputs(std::size_t batch, std::size_t width, st
   std::uniform_int_distribution<int> extreme(0, 1);
   std::vector<std::uint8_t> x(batch * width);
   for (auto& v : x) {
-    const int chosen = values == Values::kSaturating ? (extreme(rng) != 0 ? highest : lowest)
-                                                     : value(rng);
+    const int chosen =
+        values == Values::kSaturating ? (extreme(rng) != 0 ? highest : lowest) : value(rng);
     v = static_cast<std::uint8_t>(chosen);  // int8 inputs as their two's complement bytes
   }
   return x;

@@ -1,8 +1,7 @@
-#include <nlohmann/json.hpp>
-
 #include <iomanip>
-#include <optional>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "offline/common/atomic_file.h"
@@ -15,7 +14,8 @@ namespace acas::cli {
 namespace {
 
 nlohmann::json manifest_json(std::span<const std::uint8_t> manifest) {
-  return nlohmann::json::parse(manifest.begin(), manifest.end(), nullptr, /*allow_exceptions=*/false);
+  return nlohmann::json::parse(manifest.begin(), manifest.end(), nullptr,
+                               /*allow_exceptions=*/false);
 }
 
 std::string dims_text(const blob::Header& h) {
@@ -54,10 +54,10 @@ void inspect(const std::string& path) {
 void verify(const std::string& path, const std::string& pubkey, const std::string& kernel_flag) {
   const mlp::KernelOps& kernel = choose_kernel(kernel_flag);
   ArmedBlob armed = arm_blob(path, pubkey, kernel);
-  std::cout << blob::to_string(armed.loader->state()) << ": " << path << " verified (CRC-32C, SHA-256 "
-            << hex(armed.loader->digest()) << ", Ed25519 signature), "
-            << armed.loader->header().golden_count << " golden vectors exact on kernel "
-            << mlp::to_string(kernel.id) << "\n";
+  std::cout << blob::to_string(armed.loader->state()) << ": " << path
+            << " verified (CRC-32C, SHA-256 " << hex(armed.loader->digest())
+            << ", Ed25519 signature), " << armed.loader->header().golden_count
+            << " golden vectors exact on kernel " << mlp::to_string(kernel.id) << "\n";
 }
 
 std::vector<std::string> output_names(const blob::Loader& loader,
@@ -96,8 +96,9 @@ void run(const std::string& path, const std::string& pubkey, const std::string& 
       throw std::runtime_error(float_model_path + ": float model shape differs from the blob's");
     }
   }
-  std::cout << "kernel: " << mlp::to_string(kernel.id) << "  rule: "
-            << (engine.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin") << "\n";
+  std::cout << "kernel: " << mlp::to_string(kernel.id)
+            << "  rule: " << (engine.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin")
+            << "\n";
   std::vector<float> q(config::kMaxBatch * out);
   for (std::size_t start = 0; start < rows.rows(); start += config::kMaxBatch) {
     const std::size_t batch = std::min(config::kMaxBatch, rows.rows() - start);
@@ -131,7 +132,8 @@ void add_blob_commands(CLI::App& app) {
   auto* group = app.add_subcommand("blob", "Inspect, verify and run signed weight blobs");
   group->require_subcommand(1);
 
-  auto* inspect_cmd = group->add_subcommand("inspect", "Print a blob's header, digest, key id and manifest");
+  auto* inspect_cmd =
+      group->add_subcommand("inspect", "Print a blob's header, digest, key id and manifest");
   auto inspect_path = std::make_shared<std::string>();
   inspect_cmd->add_option("blob", *inspect_path, "Weight blob")->required();
   inspect_cmd->callback([inspect_path] { inspect(*inspect_path); });
@@ -156,7 +158,8 @@ void add_blob_commands(CLI::App& app) {
   run_cmd->add_option("--float-model", args->float_model,
                       "Also show the advisory of this float model (the blob's source)");
   verify_cmd->callback([args] { verify(args->blob, args->pubkey, args->kernel); });
-  run_cmd->callback([args] { run(args->blob, args->pubkey, args->input, args->kernel, args->float_model); });
+  run_cmd->callback(
+      [args] { run(args->blob, args->pubkey, args->input, args->kernel, args->float_model); });
 }
 
 }  // namespace acas::cli

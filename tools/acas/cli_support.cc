@@ -16,7 +16,8 @@ const mlp::KernelOps& choose_kernel(const std::string& flag) {
   const mlp::DispatchStatus status =
       mlp::select_kernel(forced.c_str(), mlp::detect_cpu_features(), &ops);
   if (status != mlp::DispatchStatus::kOk) {
-    throw std::runtime_error("kernel '" + forced + "' (" + (flag.empty() ? "ACAS_KERNEL" : "--kernel") +
+    throw std::runtime_error("kernel '" + forced + "' (" +
+                             (flag.empty() ? "ACAS_KERNEL" : "--kernel") +
                              "): " + mlp::to_string(status));
   }
   return *ops;
@@ -30,8 +31,8 @@ ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
   trusted.keys[0] = offline::read_public_key(pubkey_path);
   trusted.count = 1;
   armed.arena.resize(config::kArenaBytes);
-  const blob::BlobStatus status = armed.loader->load(armed.bytes, trusted, blob::kAnyObservation,
-                                                     kernel, armed.arena);
+  const blob::BlobStatus status =
+      armed.loader->load(armed.bytes, trusted, blob::kAnyObservation, kernel, armed.arena);
   if (status != blob::BlobStatus::kOk) {
     std::string reason = blob::to_string(status);
     if (status == blob::BlobStatus::kModelInvalid) {

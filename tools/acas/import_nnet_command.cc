@@ -8,8 +8,9 @@ namespace acas::cli {
 
 void add_import_nnet_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "import-nnet", "Read a network in the NNet text format (e.g. the public ACAS Xu networks) "
-                     "into a float model file");
+      "import-nnet",
+      "Read a network in the NNet text format (e.g. the public ACAS Xu networks) "
+      "into a float model file");
   struct Args {
     std::string input, output;
   };

@@ -1,7 +1,6 @@
 // `acas`: the offline toolchain's command line. Every failure ends here as one line on stderr
 // and a non-zero exit; nothing is written that a failure would leave half done.
 #include <CLI/CLI.hpp>
-
 #include <exception>
 #include <iostream>
 

@@ -34,7 +34,9 @@ T get(std::span<const std::uint8_t, kHeaderBytes> in, std::size_t offset) {
   return value;
 }
 
-std::size_t align(std::size_t offset) { return config::round_up(offset, kSectionAlignment); }
+std::size_t align(std::size_t offset) {
+  return config::round_up(offset, kSectionAlignment);
+}
 
 }  // namespace
 
@@ -133,27 +135,48 @@ Layout compute_layout(const Header& header) {
 
 const char* to_string(BlobStatus status) {
   switch (status) {
-    case BlobStatus::kOk: return "ok";
-    case BlobStatus::kTruncated: return "truncated";
-    case BlobStatus::kBadMagic: return "bad magic (not a weight blob)";
-    case BlobStatus::kUnsupportedVersion: return "unsupported format version";
-    case BlobStatus::kSizeMismatch: return "size mismatch (bytes after the blob's end)";
-    case BlobStatus::kCrcMismatch: return "CRC mismatch";
-    case BlobStatus::kDigestMismatch: return "digest mismatch";
-    case BlobStatus::kUntrustedKey: return "untrusted key";
-    case BlobStatus::kBadSignature: return "bad signature";
-    case BlobStatus::kBadHeader: return "bad header field";
-    case BlobStatus::kDimsOverCapacity: return "dims over capacity";
-    case BlobStatus::kBadGoldenCount: return "bad golden vector count";
-    case BlobStatus::kManifestTooLarge: return "manifest too large";
-    case BlobStatus::kLayoutMismatch: return "layout mismatch";
-    case BlobStatus::kNonZeroPadding: return "non-zero padding";
-    case BlobStatus::kObservationMismatch: return "observation contract version mismatch";
-    case BlobStatus::kMisalignedBuffer: return "blob buffer not 8-byte aligned";
-    case BlobStatus::kModelInvalid: return "model tensor out of range";
-    case BlobStatus::kArenaTooSmall: return "arena too small";
-    case BlobStatus::kGoldenMismatch: return "golden mismatch";
-    case BlobStatus::kCryptoUnavailable: return "crypto library unavailable";
+    case BlobStatus::kOk:
+      return "ok";
+    case BlobStatus::kTruncated:
+      return "truncated";
+    case BlobStatus::kBadMagic:
+      return "bad magic (not a weight blob)";
+    case BlobStatus::kUnsupportedVersion:
+      return "unsupported format version";
+    case BlobStatus::kSizeMismatch:
+      return "size mismatch (bytes after the blob's end)";
+    case BlobStatus::kCrcMismatch:
+      return "CRC mismatch";
+    case BlobStatus::kDigestMismatch:
+      return "digest mismatch";
+    case BlobStatus::kUntrustedKey:
+      return "untrusted key";
+    case BlobStatus::kBadSignature:
+      return "bad signature";
+    case BlobStatus::kBadHeader:
+      return "bad header field";
+    case BlobStatus::kDimsOverCapacity:
+      return "dims over capacity";
+    case BlobStatus::kBadGoldenCount:
+      return "bad golden vector count";
+    case BlobStatus::kManifestTooLarge:
+      return "manifest too large";
+    case BlobStatus::kLayoutMismatch:
+      return "layout mismatch";
+    case BlobStatus::kNonZeroPadding:
+      return "non-zero padding";
+    case BlobStatus::kObservationMismatch:
+      return "observation contract version mismatch";
+    case BlobStatus::kMisalignedBuffer:
+      return "blob buffer not 8-byte aligned";
+    case BlobStatus::kModelInvalid:
+      return "model tensor out of range";
+    case BlobStatus::kArenaTooSmall:
+      return "arena too small";
+    case BlobStatus::kGoldenMismatch:
+      return "golden mismatch";
+    case BlobStatus::kCryptoUnavailable:
+      return "crypto library unavailable";
   }
   return "unknown blob status";
 }

@@ -39,7 +39,8 @@ struct Header {
   std::uint8_t output_rule = 0;  // mlp::OutputRule
   std::uint16_t golden_count = 0;
   std::uint32_t manifest_bytes = 0;
-  std::array<std::uint16_t, config::kMaxLayers + 1> dims{};  // input width, then each layer's outputs
+  std::array<std::uint16_t, config::kMaxLayers + 1>
+      dims{};  // input width, then each layer's outputs
   float input_scale = 0.0F;
   KeyId key_id{};
 };

@@ -62,8 +62,7 @@ BlobStatus check_integrity(std::span<const std::uint8_t> blob, const TrustedKeys
   if (key == nullptr) {
     return BlobStatus::kUntrustedKey;
   }
-  const auto signature =
-      blob.subspan(trailer + kTrailerSignatureOffset).first<kSignatureBytes>();
+  const auto signature = blob.subspan(trailer + kTrailerSignatureOffset).first<kSignatureBytes>();
   if (!signature_valid(digest, signature, *key)) {
     return BlobStatus::kBadSignature;
   }
@@ -93,14 +92,15 @@ bool padding_zero(std::span<const std::uint8_t> blob, const Layout& layout,
   return ok && zero(blob.subspan(layout.trailer_offset + 4, 4));
 }
 
-mlp::ModelView make_view(std::span<const std::uint8_t> blob, const Header& h, const Layout& layout) {
+mlp::ModelView make_view(std::span<const std::uint8_t> blob, const Header& h,
+                         const Layout& layout) {
   mlp::ModelView view;
   view.num_layers = h.num_layers;
   view.rule = static_cast<mlp::OutputRule>(h.output_rule);
-  view.input = mlp::InputView{
-      tensor<float>(blob, layout.input[kInputLo]), tensor<float>(blob, layout.input[kInputHi]),
-      tensor<float>(blob, layout.input[kInputMean]), tensor<float>(blob, layout.input[kInputRange]),
-      h.input_scale};
+  view.input = mlp::InputView{tensor<float>(blob, layout.input[kInputLo]),
+                              tensor<float>(blob, layout.input[kInputHi]),
+                              tensor<float>(blob, layout.input[kInputMean]),
+                              tensor<float>(blob, layout.input[kInputRange]), h.input_scale};
   for (std::size_t l = 0; l < h.num_layers; ++l) {
     const auto& s = layout.layers[l];
     const bool hidden = l + 1 < h.num_layers;
@@ -146,8 +146,8 @@ BlobStatus peek(std::span<const std::uint8_t> blob, BlobInfo* info) {
   }
   const Section& m = info->layout.manifest;
   info->manifest = blob.subspan(m.offset, m.bytes);
-  std::memcpy(info->digest.data(),
-              blob.data() + info->layout.trailer_offset + kTrailerDigestOffset, kDigestBytes);
+  std::memcpy(info->digest.data(), blob.data() + info->layout.trailer_offset + kTrailerDigestOffset,
+              kDigestBytes);
   return BlobStatus::kOk;
 }
 
@@ -192,9 +192,12 @@ BlobStatus verify(std::span<const std::uint8_t> blob, const TrustedKeys& trusted
 
 const char* to_string(LoaderState state) {
   switch (state) {
-    case LoaderState::kInit: return "INIT";
-    case LoaderState::kArmed: return "ARMED";
-    case LoaderState::kRejected: return "REJECTED";
+    case LoaderState::kInit:
+      return "INIT";
+    case LoaderState::kArmed:
+      return "ARMED";
+    case LoaderState::kRejected:
+      return "REJECTED";
   }
   return "unknown";
 }

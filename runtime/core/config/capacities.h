@@ -8,9 +8,9 @@
 namespace acas::config {
 
 // MLP shape limits: the paper's network is 25 -> 7 x 512 -> 9, i.e. 8 weight layers.
-inline constexpr std::size_t kMaxLayers = 8;     // weight layers (hidden + output)
-inline constexpr std::size_t kMaxWidth = 512;    // any layer's input or output count
-inline constexpr std::size_t kMaxBatch = 64;     // inputs per inference call (intruders, lockstep)
+inline constexpr std::size_t kMaxLayers = 8;   // weight layers (hidden + output)
+inline constexpr std::size_t kMaxWidth = 512;  // any layer's input or output count
+inline constexpr std::size_t kMaxBatch = 64;   // inputs per inference call (intruders, lockstep)
 
 // Weight blob limits.
 inline constexpr std::size_t kMaxGoldenVectors = 16;

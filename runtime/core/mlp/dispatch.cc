@@ -16,10 +16,11 @@ struct NamedKernel {
   KernelId id;
   const char* name;
 };
-constexpr NamedKernel kNames[kKernelCount] = {
-    {KernelId::kReference, "reference"}, {KernelId::kAvx2, "avx2"},
-    {KernelId::kAvx512Vnni, "avx512vnni"}, {KernelId::kNeon, "neon"},
-    {KernelId::kNeonDot, "neon-dot"}};
+constexpr NamedKernel kNames[kKernelCount] = {{KernelId::kReference, "reference"},
+                                              {KernelId::kAvx2, "avx2"},
+                                              {KernelId::kAvx512Vnni, "avx512vnni"},
+                                              {KernelId::kNeon, "neon"},
+                                              {KernelId::kNeonDot, "neon-dot"}};
 
 // Fastest first.
 constexpr KernelId kPreference[kKernelCount] = {KernelId::kAvx512Vnni, KernelId::kNeonDot,
@@ -28,11 +29,16 @@ constexpr KernelId kPreference[kKernelCount] = {KernelId::kAvx512Vnni, KernelId:
 
 bool cpu_supports(KernelId id, const CpuFeatures& cpu) {
   switch (id) {
-    case KernelId::kReference: return true;
-    case KernelId::kAvx2: return cpu.avx2;
-    case KernelId::kAvx512Vnni: return cpu.avx512_vnni;
-    case KernelId::kNeon: return cpu.neon;
-    case KernelId::kNeonDot: return cpu.neon_dot;
+    case KernelId::kReference:
+      return true;
+    case KernelId::kAvx2:
+      return cpu.avx2;
+    case KernelId::kAvx512Vnni:
+      return cpu.avx512_vnni;
+    case KernelId::kNeon:
+      return cpu.neon;
+    case KernelId::kNeonDot:
+      return cpu.neon_dot;
   }
   return false;
 }
@@ -50,11 +56,14 @@ const char* to_string(KernelId id) {
 
 const char* to_string(DispatchStatus status) {
   switch (status) {
-    case DispatchStatus::kOk: return "ok";
+    case DispatchStatus::kOk:
+      return "ok";
     case DispatchStatus::kUnknownKernel:
       return "unknown kernel name (reference, avx2, avx512vnni, neon, neon-dot)";
-    case DispatchStatus::kKernelNotBuilt: return "kernel not built for this architecture";
-    case DispatchStatus::kCpuUnsupported: return "kernel not supported by this CPU";
+    case DispatchStatus::kKernelNotBuilt:
+      return "kernel not built for this architecture";
+    case DispatchStatus::kCpuUnsupported:
+      return "kernel not supported by this CPU";
   }
   return "unknown dispatch status";
 }
@@ -71,16 +80,22 @@ bool parse_kernel_id(const char* name, KernelId* id) {
 
 const KernelOps* kernel_ops(KernelId id) {
   switch (id) {
-    case KernelId::kReference: return &kReferenceKernel;
+    case KernelId::kReference:
+      return &kReferenceKernel;
 #if defined(__x86_64__)
-    case KernelId::kAvx2: return &kAvx2Kernel;
-    case KernelId::kAvx512Vnni: return &kAvx512VnniKernel;
+    case KernelId::kAvx2:
+      return &kAvx2Kernel;
+    case KernelId::kAvx512Vnni:
+      return &kAvx512VnniKernel;
 #endif
 #if defined(__aarch64__)
-    case KernelId::kNeon: return &kNeonKernel;
-    case KernelId::kNeonDot: return &kNeonDotKernel;
+    case KernelId::kNeon:
+      return &kNeonKernel;
+    case KernelId::kNeonDot:
+      return &kNeonDotKernel;
 #endif
-    default: return nullptr;
+    default:
+      return nullptr;
   }
 }
 
@@ -90,10 +105,9 @@ CpuFeatures detect_cpu_features() {
   // The compiler's builtin checks CPUID and that the OS saves the wide registers (XGETBV).
   __builtin_cpu_init();
   cpu.avx2 = __builtin_cpu_supports("avx2") != 0;
-  cpu.avx512_vnni = __builtin_cpu_supports("avx512f") != 0 &&
-                    __builtin_cpu_supports("avx512bw") != 0 &&
-                    __builtin_cpu_supports("avx512vl") != 0 &&
-                    __builtin_cpu_supports("avx512vnni") != 0;
+  cpu.avx512_vnni =
+      __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512bw") != 0 &&
+      __builtin_cpu_supports("avx512vl") != 0 && __builtin_cpu_supports("avx512vnni") != 0;
 #elif defined(__aarch64__)
   cpu.neon = true;  // Advanced SIMD is mandatory in AArch64
 #if defined(__linux__)

@@ -89,13 +89,13 @@ EngineStatus validate_layer(const LayerView& layer, bool is_output) {
     if (layer.bias[o] < -kMaxAbsBias || layer.bias[o] > kMaxAbsBias) {
       return EngineStatus::kBiasOutOfRange;
     }
-    if (!is_output && (layer.multiplier[o] < 0 || layer.shift[o] < kMinShift ||
-                       layer.shift[o] > kMaxShift)) {
+    if (!is_output &&
+        (layer.multiplier[o] < 0 || layer.shift[o] < kMinShift || layer.shift[o] > kMaxShift)) {
       return EngineStatus::kRequantOutOfRange;
     }
   }
-  if (is_output &&
-      (!finite_all(layer.out_scale, layer.outputs) || !finite_all(layer.out_offset, layer.outputs))) {
+  if (is_output && (!finite_all(layer.out_scale, layer.outputs) ||
+                    !finite_all(layer.out_offset, layer.outputs))) {
     return EngineStatus::kRequantOutOfRange;
   }
   return EngineStatus::kOk;
@@ -133,19 +133,32 @@ Plan make_plan(const ModelView& model) {
 
 const char* to_string(EngineStatus status) {
   switch (status) {
-    case EngineStatus::kOk: return "ok";
-    case EngineStatus::kNotInitialized: return "engine not initialized";
-    case EngineStatus::kNoLayers: return "model has no layers";
-    case EngineStatus::kTooManyLayers: return "more layers than kMaxLayers";
-    case EngineStatus::kWidthOverCapacity: return "layer width zero or over kMaxWidth";
-    case EngineStatus::kLayerChainMismatch: return "layer inputs differ from previous outputs";
-    case EngineStatus::kMissingTensor: return "missing tensor";
-    case EngineStatus::kWeightOutOfRange: return "weight outside [-127, 127]";
-    case EngineStatus::kBiasOutOfRange: return "bias outside [-2^24, 2^24]";
-    case EngineStatus::kRequantOutOfRange: return "requantization parameter out of range";
-    case EngineStatus::kInputTransformInvalid: return "input normalisation invalid";
-    case EngineStatus::kArenaTooSmall: return "arena too small";
-    case EngineStatus::kBatchOverCapacity: return "batch over kMaxBatch or buffer too small";
+    case EngineStatus::kOk:
+      return "ok";
+    case EngineStatus::kNotInitialized:
+      return "engine not initialized";
+    case EngineStatus::kNoLayers:
+      return "model has no layers";
+    case EngineStatus::kTooManyLayers:
+      return "more layers than kMaxLayers";
+    case EngineStatus::kWidthOverCapacity:
+      return "layer width zero or over kMaxWidth";
+    case EngineStatus::kLayerChainMismatch:
+      return "layer inputs differ from previous outputs";
+    case EngineStatus::kMissingTensor:
+      return "missing tensor";
+    case EngineStatus::kWeightOutOfRange:
+      return "weight outside [-127, 127]";
+    case EngineStatus::kBiasOutOfRange:
+      return "bias outside [-2^24, 2^24]";
+    case EngineStatus::kRequantOutOfRange:
+      return "requantization parameter out of range";
+    case EngineStatus::kInputTransformInvalid:
+      return "input normalisation invalid";
+    case EngineStatus::kArenaTooSmall:
+      return "arena too small";
+    case EngineStatus::kBatchOverCapacity:
+      return "batch over kMaxBatch or buffer too small";
   }
   return "unknown engine status";
 }

@@ -38,7 +38,8 @@ struct LayerView {
   const float* out_offset = nullptr;
 };
 
-// Physical input -> int8: x_q = sat127(round_half_away(((clamp(x, lo, hi) - mean) / range) / scale)).
+// Physical input -> int8: x_q = sat127(round_half_away(((clamp(x, lo, hi) - mean) / range) /
+// scale)).
 struct InputView {
   const float* lo = nullptr;
   const float* hi = nullptr;

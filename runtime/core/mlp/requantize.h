@@ -15,8 +15,7 @@ namespace acas::mlp {
 
 inline constexpr std::int32_t kMaxActivation = 255;
 
-inline std::uint8_t requantize_relu(std::int32_t acc, std::int32_t multiplier,
-                                    std::int32_t shift) {
+inline std::uint8_t requantize_relu(std::int32_t acc, std::int32_t multiplier, std::int32_t shift) {
   if (acc <= 0) {
     return 0;
   }

@@ -1,5 +1,7 @@
 // The loader refuses every damaged, truncated, foreign or ill-formed blob with its own status,
 // and arms only a blob that verifies and reproduces its golden vectors.
+#include "runtime/core/blob/blob_loader.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -8,7 +10,6 @@
 #include <vector>
 
 #include "offline/export/blob_writer.h"
-#include "runtime/core/blob/blob_loader.h"
 #include "runtime/core/blob/crc32c.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "tests/support/random_network.h"
@@ -78,7 +79,9 @@ TEST_F(BlobLoaderTest, ArmsAVerifiedBlobOnEveryKernel) {
   }
 }
 
-TEST_F(BlobLoaderTest, InitialStateIsInit) { EXPECT_EQ(Loader().state(), LoaderState::kInit); }
+TEST_F(BlobLoaderTest, InitialStateIsInit) {
+  EXPECT_EQ(Loader().state(), LoaderState::kInit);
+}
 
 TEST_F(BlobLoaderTest, EverySingleBitFlipIsRejected) {
   std::vector<std::uint8_t> bytes = blob_;

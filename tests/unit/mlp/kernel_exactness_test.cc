@@ -23,7 +23,8 @@ using testing::Values;
 std::vector<KernelId> optimized_kernels() {
   std::vector<KernelId> ids;
   const CpuFeatures cpu = detect_cpu_features();
-  for (KernelId id : {KernelId::kAvx2, KernelId::kAvx512Vnni, KernelId::kNeon, KernelId::kNeonDot}) {
+  for (KernelId id :
+       {KernelId::kAvx2, KernelId::kAvx512Vnni, KernelId::kNeon, KernelId::kNeonDot}) {
     if (kernel_available(id, cpu)) {
       ids.push_back(id);
     }
@@ -58,14 +59,16 @@ class KernelExactness : public ::testing::TestWithParam<KernelId> {
     SCOPED_TRACE("seed " + std::to_string(seed) + " batch " + std::to_string(batch));
     const auto model = random_network(dims, seed, values);
     const auto x = random_inputs(batch, dims.front(), seed + 1, false, values);
-    EXPECT_EQ(run(model, kernel(), x, batch), run(model, *kernel_ops(KernelId::kReference), x, batch));
+    EXPECT_EQ(run(model, kernel(), x, batch),
+              run(model, *kernel_ops(KernelId::kReference), x, batch));
   }
 };
 
 // One hidden layer called directly, so its uint8 outputs (not just the last accumulators) and
 // the zero padding are compared, for int8 (first-layer) and uint8 (later-layer) inputs.
 TEST_P(KernelExactness, HiddenLayerOutputsAndPaddingMatch) {
-  const std::uint16_t widths[] = {1, 2, 3, 4, 5, 7, 8, 15, 16, 17, 31, 32, 33, 63, 64, 65, 100, 255, 256, 511, 512};
+  const std::uint16_t widths[] = {1,  2,  3,  4,  5,  7,   8,   15,  16,  17, 31,
+                                  32, 33, 63, 64, 65, 100, 255, 256, 511, 512};
   std::uint64_t seed = 100;
   for (std::uint16_t in : widths) {
     for (std::uint16_t out : {std::uint16_t{1}, std::uint16_t{9}, std::uint16_t{16}, in}) {
@@ -97,8 +100,8 @@ TEST_P(KernelExactness, HiddenLayerOutputsAndPaddingMatch) {
             auto* w = reinterpret_cast<std::int8_t*>(
                 round_up(reinterpret_cast<std::uintptr_t>(weights.data()), 64));
             k.prepare(src, !hidden_inputs, w, bias.data());
-            const PreparedLayer layer{in, out, w, bias.data(), multiplier.data(), shift.data(),
-                                      !hidden_inputs};
+            const PreparedLayer layer{
+                in, out, w, bias.data(), multiplier.data(), shift.data(), !hidden_inputs};
             std::vector<std::uint8_t> y(batch * stride, 0x55);
             k.hidden_layer(layer, x.data(), stride, batch, y.data(), stride);
             std::vector<std::uint8_t> written;

@@ -1,11 +1,11 @@
 // FloatMlp: forward pass, normalisation, calibration tensors, validation.
+#include "offline/model/float_mlp.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#include "offline/model/float_mlp.h"
 
 namespace acas::offline {
 namespace {
@@ -33,7 +33,8 @@ Eigen::VectorXf by_hand(const FloatMlp& m, const Eigen::VectorXf& x) {
   for (std::size_t l = 0; l < m.num_layers(); ++l) {
     Eigen::VectorXf y = m.layers()[l].weights * h + m.layers()[l].bias;
     if (l + 1 < m.num_layers()) {
-      for (auto& v : y) v = std::max(v, 0.0F);
+      for (auto& v : y)
+        v = std::max(v, 0.0F);
     }
     h = y;
   }
@@ -97,7 +98,8 @@ TEST(FloatMlp, ValidateRejectsInconsistentParts) {
   auto layers = good.layers();
   layers[1].weights.resize(2, 4);
   layers[1].weights.setZero();
-  EXPECT_THROW(FloatMlp(layers, good.input(), good.output(), good.rule(), 0), std::invalid_argument);
+  EXPECT_THROW(FloatMlp(layers, good.input(), good.output(), good.rule(), 0),
+               std::invalid_argument);
 
   InputNormalization bad_range = good.input();
   bad_range.range[1] = 0.0F;

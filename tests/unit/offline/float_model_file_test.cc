@@ -1,4 +1,6 @@
 // The float model file: exact round trip, atomic writes, clear errors for damaged files.
+#include "offline/model/float_model_file.h"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -9,8 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "offline/model/float_model_file.h"
-
 namespace acas::offline {
 namespace {
 
@@ -20,8 +20,9 @@ class FloatModelFile : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("acas_float_model_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("acas_float_model_test_" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -30,12 +31,13 @@ class FloatModelFile : public ::testing::Test {
   static FloatMlp model() {
     FloatMlp m = FloatMlp::random({5, 7, 6, 3}, 42, mlp::OutputRule::kArgMin);
     // Non-trivial normalisation, affine and biases so that every field is exercised.
-    InputNormalization norm{Eigen::VectorXf::LinSpaced(5, -3, 1), Eigen::VectorXf::LinSpaced(5, 2, 9),
-                            Eigen::VectorXf::LinSpaced(5, 0.1F, 0.5F),
-                            Eigen::VectorXf::LinSpaced(5, 1.5F, 7)};
+    InputNormalization norm{
+        Eigen::VectorXf::LinSpaced(5, -3, 1), Eigen::VectorXf::LinSpaced(5, 2, 9),
+        Eigen::VectorXf::LinSpaced(5, 0.1F, 0.5F), Eigen::VectorXf::LinSpaced(5, 1.5F, 7)};
     OutputAffine affine{Eigen::Vector3f(373.94992F, 2, 0.5F), Eigen::Vector3f(7.5188840F, -1, 0)};
     auto layers = m.layers();
-    for (auto& l : layers) l.bias.setRandom();
+    for (auto& l : layers)
+      l.bias.setRandom();
     return FloatMlp(layers, norm, affine, mlp::OutputRule::kArgMin, 0x0102);
   }
 
@@ -98,7 +100,7 @@ TEST_F(FloatModelFile, LayoutMatchesSchema) {
   const std::size_t floats = 4 * 5 + 2 * 3 + (35 + 7) + (42 + 6) + (18 + 3);
   ASSERT_EQ(b.size(), 20 + 4 * 4 + 4 * floats + 4);
   EXPECT_EQ(std::memcmp(b.data(), "ACASFMLP", 8), 0);
-  EXPECT_EQ(std::to_integer<int>(b[8]), 1);   // format version, little-endian
+  EXPECT_EQ(std::to_integer<int>(b[8]), 1);  // format version, little-endian
   EXPECT_EQ(std::to_integer<int>(b[9]), 0);
   EXPECT_EQ(std::to_integer<int>(b[10]), 2);  // observation version 0x0102
   EXPECT_EQ(std::to_integer<int>(b[11]), 1);
@@ -197,7 +199,8 @@ TEST_F(FloatModelFile, NonFiniteValueIsRejectedEvenWithValidCrc) {
   const std::uint32_t nan_bits = 0x7FC00000U;
   std::memcpy(b.data() + at, &nan_bits, 4);
   const std::uint32_t crc = crc32c(std::span<const std::byte>(b).first(b.size() - 4));
-  for (int i = 0; i < 4; ++i) b[b.size() - 4 + static_cast<std::size_t>(i)] = std::byte(crc >> (8 * i));
+  for (int i = 0; i < 4; ++i)
+    b[b.size() - 4 + static_cast<std::size_t>(i)] = std::byte(crc >> (8 * i));
   try {
     deserialize_float_model(b, "nan.fmlp");
     FAIL();

@@ -1,5 +1,7 @@
 // NNet import: the public ACAS Xu networks reproduce their golden vectors; malformed files are
 // rejected with the file name and the line number.
+#include "offline/nnet/nnet_reader.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,8 +10,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "offline/nnet/nnet_reader.h"
 
 namespace acas::offline {
 namespace {
@@ -46,7 +46,8 @@ TEST(NnetReader, AcasXuShapeAndConstants) {
   EXPECT_EQ(m.output_dim(), 5);
   EXPECT_EQ(m.num_layers(), 7U);
   EXPECT_EQ(m.rule(), mlp::OutputRule::kArgMin);
-  for (std::size_t l = 0; l + 1 < m.num_layers(); ++l) EXPECT_EQ(m.layers()[l].weights.rows(), 50);
+  for (std::size_t l = 0; l + 1 < m.num_layers(); ++l)
+    EXPECT_EQ(m.layers()[l].weights.rows(), 50);
   EXPECT_FLOAT_EQ(m.input().hi[0], 60760.0F);
   EXPECT_FLOAT_EQ(m.input().mean[0], 1.9791091e+04F);
   EXPECT_FLOAT_EQ(m.input().range[4], 1200.0F);
@@ -73,32 +74,18 @@ TEST(NnetReader, GoldenVectorsInFloat) {
 //   line 1-2 comments, 3 counts, 4 sizes, 5 flag, 6 mins, 7 maxs, 8 means, 9 ranges,
 //   10-12 layer 0 weights, 13-15 biases, 16-17 layer 1 weights, 18-19 biases.
 std::vector<std::string> small_lines() {
-  return {"// a small network",
-          "// for the tests",
-          "2,2,2,3,",
-          "2,3,2,",
-          "0,",
-          "0.0,-1.0,",
-          "10.0,1.0,",
-          "5.0,0.0,1.5,",
-          "10.0,2.0,4.0,",
-          "1.0,2.0,",
-          "-1.0,0.5,",
-          "0.25,0.0,",
-          "0.1,",
-          "-0.2,",
-          "0.3,",
-          "1.0,-1.0,0.5,",
-          "2.0,0.0,-0.5,",
-          "0.0,",
-          "1.0,"};
+  return {"// a small network", "// for the tests", "2,2,2,3,",     "2,3,2,",        "0,",
+          "0.0,-1.0,",          "10.0,1.0,",        "5.0,0.0,1.5,", "10.0,2.0,4.0,", "1.0,2.0,",
+          "-1.0,0.5,",          "0.25,0.0,",        "0.1,",         "-0.2,",         "0.3,",
+          "1.0,-1.0,0.5,",      "2.0,0.0,-0.5,",    "0.0,",         "1.0,"};
 }
 
 class NnetMalformed : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("acas_nnet_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("acas_nnet_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -109,7 +96,8 @@ class NnetMalformed : public ::testing::Test {
     std::ofstream f(p);
     for (std::size_t i = 0; i < lines.size(); ++i) {
       f << lines[i];
-      if (i + 1 < lines.size() || final_newline) f << '\n';
+      if (i + 1 < lines.size() || final_newline)
+        f << '\n';
     }
     return p;
   }
@@ -145,7 +133,8 @@ TEST_F(NnetMalformed, ToleratesMissingTrailingCommasAndCrlf) {
   for (std::size_t i = 2; i < lines.size(); i += 2) {
     lines[i].pop_back();  // drop the final comma on every other line
   }
-  for (auto& l : lines) l += "\r";
+  for (auto& l : lines)
+    l += "\r";
   const FloatMlp a = read_nnet(write(lines, false));
   const FloatMlp b = read_nnet(write(small_lines()));
   EXPECT_EQ(a.layers()[1].weights, b.layers()[1].weights);
@@ -155,7 +144,8 @@ TEST_F(NnetMalformed, ToleratesMissingTrailingCommasAndCrlf) {
 TEST_F(NnetMalformed, WrongCounts) {
   auto l = small_lines();
   l[2] = "2,2,2,";
-  expect_error(l, 3, "numLayers,inputSize,outputSize,maxLayerSize: 4 comma separated values, found 3");
+  expect_error(l, 3,
+               "numLayers,inputSize,outputSize,maxLayerSize: 4 comma separated values, found 3");
   l = small_lines();
   l[3] = "2,3,";
   expect_error(l, 4, "layer sizes (numLayers + 1 = 3 values)");
@@ -235,7 +225,8 @@ TEST_F(NnetMalformed, Truncated) {
   for (std::size_t keep : {std::size_t{2}, std::size_t{4}, std::size_t{8}, std::size_t{11},
                            std::size_t{14}, std::size_t{18}}) {
     SCOPED_TRACE("lines kept " + std::to_string(keep));
-    const std::vector<std::string> cut(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(keep));
+    const std::vector<std::string> cut(full.begin(),
+                                       full.begin() + static_cast<std::ptrdiff_t>(keep));
     expect_error(cut, static_cast<int>(keep) + 1, "file ends here");
   }
   expect_error({}, 1, "file ends here; expected numLayers");

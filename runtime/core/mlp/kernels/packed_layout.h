@@ -23,7 +23,9 @@ using config::kRowBlock;
 
 inline constexpr std::size_t kBlockBytes = kRowBlock * kColBlock;
 
-inline std::size_t groups(std::uint16_t inputs) { return config::round_up(inputs, kColBlock) / kColBlock; }
+inline std::size_t groups(std::uint16_t inputs) {
+  return config::round_up(inputs, kColBlock) / kColBlock;
+}
 inline std::size_t row_blocks(std::uint16_t outputs) {
   return config::round_up(outputs, kRowBlock) / kRowBlock;
 }

@@ -42,10 +42,9 @@ void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t
   const std::size_t rows = round_up(layer.outputs, kRowBlock);
   for (std::size_t b = 0; b < batch; ++b) {
     for (std::size_t o = 0; o < rows; ++o) {
-      y[b * y_stride + o] =
-          o < layer.outputs
-              ? requantize_relu(dot(layer, x + b * x_stride, o), layer.multiplier[o], layer.shift[o])
-              : std::uint8_t{0};
+      y[b * y_stride + o] = o < layer.outputs ? requantize_relu(dot(layer, x + b * x_stride, o),
+                                                                layer.multiplier[o], layer.shift[o])
+                                              : std::uint8_t{0};
     }
   }
 }
