@@ -5,3 +5,10 @@ acas_project_target(acas_test_support)
 
 add_subdirectory(unit)
 add_subdirectory(integration)
+
+# Formatting and clang-tidy on the flight code, in the host build that has the compilation
+# database for them.
+if(NOT CMAKE_CROSSCOMPILING AND NOT ACAS_SANITIZE)
+  add_test(NAME lint COMMAND bash ${PROJECT_SOURCE_DIR}/tools/lint.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(lint PROPERTIES LABELS lint)
+endif()

@@ -12,6 +12,14 @@
 namespace acas::offline {
 namespace {
 
+// Built by appending: GCC 12 at -O3 misreports -Wrestrict on "literal" + std::string (bug 105329).
+std::string quoted(std::string_view text) {
+  std::string out = "'";
+  out += text;
+  out += "'";
+  return out;
+}
+
 std::string_view trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r\n");
   if (first == std::string_view::npos) {
@@ -105,10 +113,10 @@ class NnetLines {
     }
     const auto [end, ec] = std::from_chars(begin, field.data() + field.size(), value);
     if (ec != std::errc() || end != field.data() + field.size() || begin == end) {
-      fail("'" + std::string(field) + "' is not a number; expected " + what);
+      fail(quoted(field) + " is not a number; expected " + what);
     }
     if (!std::isfinite(value) || std::abs(value) > std::numeric_limits<float>::max()) {
-      fail("'" + std::string(field) + "' is not a finite float32; expected " + what);
+      fail(quoted(field) + " is not a finite float32; expected " + what);
     }
     return static_cast<float>(value);
   }

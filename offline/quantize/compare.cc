@@ -14,14 +14,14 @@ namespace acas::offline {
 
 QuantizationReport compare(const FloatMlp& model, const QuantizedModel& quantized,
                            const Eigen::MatrixXf& inputs, const char* kernel) {
-  if (quantized.input_dim() != model.input_dim() ||
-      quantized.output_dim() != model.output_dim() || inputs.rows() != model.input_dim()) {
-    throw std::invalid_argument("compare: the float model, the quantized model and the inputs "
-                                "disagree on the input or output width");
+  if (quantized.input_dim() != model.input_dim() || quantized.output_dim() != model.output_dim() ||
+      inputs.rows() != model.input_dim()) {
+    throw std::invalid_argument(
+        "compare: the float model, the quantized model and the inputs "
+        "disagree on the input or output width");
   }
   const mlp::KernelOps* ops = nullptr;
-  const mlp::DispatchStatus dispatch =
-      mlp::select_kernel(kernel, mlp::detect_cpu_features(), &ops);
+  const mlp::DispatchStatus dispatch = mlp::select_kernel(kernel, mlp::detect_cpu_features(), &ops);
   if (dispatch != mlp::DispatchStatus::kOk) {
     throw std::runtime_error(std::string("compare: kernel '") + (kernel ? kernel : "") +
                              "': " + mlp::to_string(dispatch));
@@ -72,8 +72,8 @@ QuantizationReport compare(const FloatMlp& model, const QuantizedModel& quantize
   }
   if (report.samples > 0) {
     report.mean_abs_error = error_sum / static_cast<double>(report.samples * out);
-    report.agreement_rate = 1.0 - static_cast<double>(report.disagreements) /
-                                      static_cast<double>(report.samples);
+    report.agreement_rate =
+        1.0 - static_cast<double>(report.disagreements) / static_cast<double>(report.samples);
   }
   return report;
 }

@@ -2,11 +2,10 @@
 // (acas::mlp::Engine) on the kernel select_kernel picks for this CPU.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "offline/model/float_mlp.h"
 #include "offline/quantize/quantized_model.h"

@@ -1,12 +1,12 @@
 #include "offline/quantize/quantize.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/Cholesky>
-
+#include "offline/quantize/compare.h"
 #include "offline/quantize/fixed_point.h"
 #include "runtime/core/config/capacities.h"
 #include "runtime/core/mlp/engine.h"
@@ -16,8 +16,8 @@
 namespace acas::offline {
 namespace {
 
-constexpr double kQMax = 127.0;                          // weights and first-layer inputs
-constexpr double kActMax = mlp::kMaxActivation;           // hidden activations, uint8
+constexpr double kQMax = 127.0;                  // weights and first-layer inputs
+constexpr double kActMax = mlp::kMaxActivation;  // hidden activations, uint8
 
 void check_capacity(const FloatMlp& model, const Eigen::MatrixXf& calibration) {
   model.validate();
@@ -26,7 +26,9 @@ void check_capacity(const FloatMlp& model, const Eigen::MatrixXf& calibration) {
                                 " layers; the runtime holds at most " +
                                 std::to_string(config::kMaxLayers));
   }
-  const auto too_wide = [](Eigen::Index w) { return w > static_cast<Eigen::Index>(config::kMaxWidth); };
+  const auto too_wide = [](Eigen::Index w) {
+    return w > static_cast<Eigen::Index>(config::kMaxWidth);
+  };
   for (std::size_t l = 0; l < model.num_layers(); ++l) {
     const Eigen::MatrixXf& w = model.layers()[l].weights;
     if (too_wide(w.rows()) || too_wide(w.cols())) {
@@ -84,10 +86,10 @@ Eigen::VectorXd activation_scales(const Eigen::MatrixXf& act, const QuantizeOpti
   Eigen::Index saturated = 0;
   for (Eigen::Index o = 0; o < act.rows(); ++o) {
     const double channel = calibration_value(act.row(o), options);
-    const double value =
-        channel > 0.0 ? std::pow(channel, options.channel_equalization) *
-                            std::pow(reference, 1.0 - options.channel_equalization)
-                      : reference;  // never active on the calibration set: any step will do
+    const double value = channel > 0.0
+                             ? std::pow(channel, options.channel_equalization) *
+                                   std::pow(reference, 1.0 - options.channel_equalization)
+                             : reference;  // never active on the calibration set: any step will do
     scale[o] = value / kActMax;
     saturated += (act.row(o).array().cast<double>() > (kActMax + 0.5) * scale[o]).count();
   }
@@ -129,8 +131,8 @@ Eigen::MatrixXd requantize(const Eigen::MatrixXd& acc, const QuantizedLayer& ql)
   for (Eigen::Index s = 0; s < acc.cols(); ++s) {
     for (Eigen::Index o = 0; o < acc.rows(); ++o) {
       const auto k = static_cast<std::size_t>(o);
-      y(o, s) = mlp::requantize_relu(static_cast<std::int32_t>(acc(o, s)), ql.multiplier[k],
-                                     ql.shift[k]);
+      y(o, s) =
+          mlp::requantize_relu(static_cast<std::int32_t>(acc(o, s)), ql.multiplier[k], ql.shift[k]);
     }
   }
   return y;
@@ -167,10 +169,28 @@ void refit(const DenseLayer& layer, const Eigen::MatrixXf& float_input, const Ei
 // each column's rounding error onto the columns not yet rounded, weighted by the inverse of the
 // calibration inputs' second moment H = x x^T / N, so that w_q x stays close to w x on the
 // inputs this layer really receives. Rows stay independent; per-row scales are unchanged.
-void round_with_error_feedback(Eigen::MatrixXd w, const std::vector<double>& channel_scale,
-                               const Eigen::MatrixXd& x, QuantizedLayer& ql) {
-  const Eigen::Index n = w.cols();
-  Eigen::MatrixXd h = (x * x.transpose()) / static_cast<double>(x.cols());
+void round_with_error_feedback(const Eigen::MatrixXd& w_in,
+                               const std::vector<double>& channel_scale, const Eigen::MatrixXd& x,
+                               bool act_order, QuantizedLayer& ql) {
+  const Eigen::Index n = w_in.cols();
+  // act_order (GPTQ's "act-order"): round the inputs with the largest second moment first,
+  // while the most columns remain to absorb their error.
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    order[static_cast<std::size_t>(i)] = i;
+  }
+  const Eigen::VectorXd energy = x.rowwise().squaredNorm();
+  if (act_order) {
+    std::stable_sort(order.begin(), order.end(),
+                     [&](Eigen::Index a, Eigen::Index b) { return energy[a] > energy[b]; });
+  }
+  Eigen::MatrixXd w(w_in.rows(), n);
+  Eigen::MatrixXd xp(n, x.cols());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    w.col(i) = w_in.col(order[static_cast<std::size_t>(i)]);
+    xp.row(i) = x.row(order[static_cast<std::size_t>(i)]);
+  }
+  Eigen::MatrixXd h = (xp * xp.transpose()) / static_cast<double>(x.cols());
   const double damp = 0.01 * h.diagonal().mean() + 1e-12;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (h(i, i) == 0.0) {
@@ -187,8 +207,9 @@ void round_with_error_feedback(Eigen::MatrixXd w, const std::vector<double>& cha
     if (i + 1 < n) {
       w.rightCols(n - i - 1).noalias() -= error * u.row(i).tail(n - i - 1);
     }
+    const Eigen::Index col = order[static_cast<std::size_t>(i)];
     for (Eigen::Index o = 0; o < w.rows(); ++o) {
-      ql.weights[static_cast<std::size_t>(o * n + i)] = static_cast<std::int8_t>(q[o]);
+      ql.weights[static_cast<std::size_t>(o * n + col)] = static_cast<std::int8_t>(q[o]);
     }
   }
 }
@@ -208,19 +229,53 @@ void correct_bias(const DenseLayer& layer, const Eigen::MatrixXf& float_input,
     const double t = channel_scale[k];
     const double error = (acc.row(o) * t - reference.row(o)).mean();
     const double steps = std::round(error / t);
-    const double corrected = std::clamp<double>(ql.bias[k] - steps, -mlp::kMaxAbsBias,
-                                                mlp::kMaxAbsBias);
+    const double corrected =
+        std::clamp<double>(ql.bias[k] - steps, -mlp::kMaxAbsBias, mlp::kMaxAbsBias);
     acc.row(o).array() += corrected - ql.bias[k];
-    info.bias_correction_steps = std::max(info.bias_correction_steps, std::abs(corrected - ql.bias[k]));
+    info.bias_correction_steps =
+        std::max(info.bias_correction_steps, std::abs(corrected - ql.bias[k]));
     ql.bias[k] = static_cast<std::int32_t>(corrected);
   }
 }
 
-}  // namespace
+// The same network with each input's normalisation re-centred on its box: mean' = (lo + hi) / 2,
+// range' = (hi - lo) / 2, so that clamp(x, lo, hi) normalises onto [-1, 1] exactly and every
+// input spends all 255 int8 levels on its own span (with the model's own mean/range, one shared
+// input_scale is set by the widest input and the others use a fraction of the levels: the input
+// rounding alone cost about 1 % agreement on ACAS Xu). The change is folded exactly (in double,
+// then rounded once to float) into the first layer:
+//   (x - m) / r = (x - m') / r' * (r' / r) + (m' - m) / r
+//   W (x - m) / r + b = (W diag(r' / r)) (x - m') / r' + (b + W (m' - m) / r).
+// Inputs with lo == hi keep their normalisation (they are constant after the clamp).
+FloatMlp recentred(const FloatMlp& model) {
+  InputNormalization norm = model.input();
+  std::vector<DenseLayer> layers = model.layers();
+  const Eigen::MatrixXd w = layers.front().weights.cast<double>();
+  Eigen::VectorXd b = layers.front().bias.cast<double>();
+  Eigen::MatrixXd w_new = w;
+  for (Eigen::Index i = 0; i < norm.lo.size(); ++i) {
+    const double lo = norm.lo[i];
+    const double hi = norm.hi[i];
+    if (!(hi > lo)) {
+      continue;
+    }
+    const double mean = 0.5 * (lo + hi);
+    const double range = 0.5 * (hi - lo);
+    const double old_mean = norm.mean[i];
+    const double old_range = norm.range[i];
+    w_new.col(i) = w.col(i) * (range / old_range);
+    b += w.col(i) * ((mean - old_mean) / old_range);
+    norm.mean[i] = static_cast<float>(mean);
+    norm.range[i] = static_cast<float>(range);
+  }
+  layers.front().weights = w_new.cast<float>();
+  layers.front().bias = b.cast<float>();
+  return FloatMlp(std::move(layers), std::move(norm), model.output(), model.rule(),
+                  model.observation_version());
+}
 
-QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                        const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
-  check_capacity(model, calibration);
+QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                             const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
   const std::vector<Eigen::MatrixXf> tensors = model.forward_layers(calibration);
   QuantizeDiagnostics diag;
 
@@ -307,7 +362,7 @@ QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibratio
       }
     }
     if (options.weight_rounding == WeightRounding::kErrorFeedback) {
-      round_with_error_feedback(w, info.channel_scale, x_q, ql);
+      round_with_error_feedback(w, info.channel_scale, x_q, options.gptq_act_order, ql);
     }
     // The accumulators the runtime computes on the calibration set (exact: |acc| < 2^26).
     Eigen::MatrixXd acc = quantized_weights(ql) * x_q;
@@ -328,6 +383,104 @@ QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibratio
     *diagnostics = std::move(diag);
   }
   return q;
+}
+
+QuantizedModel quantize_fixed(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                              const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
+  if (options.recenter_inputs) {
+    return quantize_once(recentred(model), calibration, options, diagnostics);
+  }
+  return quantize_once(model, calibration, options, diagnostics);
+}
+
+// The runtime's outputs for inputs (physical units), by the same integer arithmetic as the
+// reference kernel (exact in double: |acc| < 2^26), independent of which kernel this CPU has.
+Eigen::MatrixXf simulate(const QuantizedModel& q, const Eigen::MatrixXf& inputs) {
+  Eigen::MatrixXd x = quantized_inputs(q, inputs);
+  for (std::size_t l = 0; l < q.layers.size(); ++l) {
+    const QuantizedLayer& ql = q.layers[l];
+    Eigen::MatrixXd acc = quantized_weights(ql) * x;
+    acc.colwise() += Eigen::Map<const Eigen::VectorXi>(ql.bias.data(), ql.outputs).cast<double>();
+    if (l + 1 < q.layers.size()) {
+      x = requantize(acc, ql);
+      continue;
+    }
+    Eigen::MatrixXf out(acc.rows(), acc.cols());
+    for (Eigen::Index s = 0; s < acc.cols(); ++s) {
+      for (Eigen::Index o = 0; o < acc.rows(); ++o) {
+        const auto k = static_cast<std::size_t>(o);
+        out(o, s) = static_cast<float>(acc(o, s)) * ql.out_scale[k] + ql.out_offset[k];
+      }
+    }
+    return out;
+  }
+  return {};
+}
+
+// QuantizeOptions::search. The agreement of the int8 advisory with the float one is very
+// sensitive to the settings on ACAS Xu (most uniform inputs are near-ties between two
+// advisories; 3_3 ranges from 58 % to 98 % over reasonable settings) and the best setting differs
+// between networks, so each model gets the best of a small grid, scored on its own validation
+// set. Ties keep the earlier candidate.
+QuantizedModel quantize_searched(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                                 const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
+  const Eigen::MatrixXf validation = random_inputs(
+      model.input(), std::max<std::size_t>(options.search_samples, 1), options.search_seed);
+  const Eigen::MatrixXf float_out = model.forward(validation);
+  std::vector<std::uint16_t> expected(static_cast<std::size_t>(validation.cols()));
+  for (Eigen::Index s = 0; s < validation.cols(); ++s) {
+    expected[static_cast<std::size_t>(s)] = model.select(float_out.col(s));
+  }
+  QuantizedModel best;
+  QuantizeDiagnostics best_diag;
+  double best_score = -1.0;
+  std::size_t candidates = 0;
+  for (const double percentile : {100.0, 99.99, 99.9}) {
+    for (const double equalization : {0.25, 0.5, 0.75, 1.0}) {
+      for (const bool bias_correction : {false, true}) {
+        QuantizeOptions c = options;
+        c.search = false;
+        c.activation =
+            percentile < 100.0 ? ActivationCalibration::kPercentile : ActivationCalibration::kMax;
+        c.percentile = percentile;
+        c.channel_equalization = equalization;
+        c.bias_correction = bias_correction;
+        c.weight_rounding = WeightRounding::kErrorFeedback;  // better than nearest everywhere
+        QuantizeDiagnostics d;
+        QuantizedModel q = quantize_fixed(model, calibration, c, &d);
+        ++candidates;
+        const Eigen::MatrixXf out = simulate(q, validation);
+        std::size_t agree = 0;
+        for (Eigen::Index s = 0; s < out.cols(); ++s) {
+          agree += model.select(out.col(s)) == expected[static_cast<std::size_t>(s)] ? 1 : 0;
+        }
+        const double score = static_cast<double>(agree) / static_cast<double>(out.cols());
+        if (score > best_score) {
+          best_score = score;
+          best = std::move(q);
+          best_diag = std::move(d);
+          best_diag.chosen = c;
+        }
+      }
+    }
+  }
+  best_diag.validation_agreement = best_score;
+  best_diag.candidates = candidates;
+  if (diagnostics != nullptr) {
+    *diagnostics = std::move(best_diag);
+  }
+  return best;
+}
+
+}  // namespace
+
+QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                        const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
+  check_capacity(model, calibration);
+  if (options.search) {
+    return quantize_searched(model, calibration, options, diagnostics);
+  }
+  return quantize_fixed(model, calibration, options, diagnostics);
 }
 
 }  // namespace acas::offline

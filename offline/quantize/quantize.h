@@ -18,14 +18,14 @@
 // uniform random inputs, calibrated on 10,000 others; tests/unit/offline/quantize_accuracy_test):
 // per-tensor max calibration with nearest rounding
 // agrees on 92.4 % / 95.0 %; GPTQ rounding, 99.99th percentile and channel_equalization 0.75
-// reach 97.3 % / 97.6 %.
+// reach 97.3 % / 97.6 %. Re-centred inputs, GPTQ act-order and QuantizeOptions::search (a grid
+// scored on its own validation seed) reach 98.10 % / 98.39 % (1_1 / 3_3).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "offline/model/float_mlp.h"
 #include "offline/quantize/quantized_model.h"
@@ -62,6 +62,19 @@ struct QuantizeOptions {
   WeightRounding weight_rounding = WeightRounding::kErrorFeedback;
   // Refit each layer after the first by least squares to the inputs the runtime gives it.
   bool refit = false;
+  // kErrorFeedback: round the inputs with the largest calibration energy first (GPTQ act-order).
+  bool gptq_act_order = true;
+  // Re-centre each input's normalisation on [lo, hi] (mean (lo+hi)/2, range (hi-lo)/2), folded
+  // exactly into the first layer, so each input uses all int8 levels (see quantize.cc).
+  bool recenter_inputs = true;
+  // Per-model search (see quantize.cc): quantize under each setting of a small fixed grid
+  // (activation percentile x channel_equalization x bias_correction, GPTQ rounding) and keep the
+  // one whose advisories agree most often with the float network's on a validation set of
+  // search_samples uniform random inputs in [lo, hi] drawn with search_seed (never a test seed).
+  // The fields above that the grid covers are then ignored. Deterministic.
+  bool search = false;
+  std::size_t search_samples = 20'000;
+  std::uint64_t search_seed = 0x5EA2C4;
 };
 
 struct LayerQuantization {
@@ -73,14 +86,18 @@ struct LayerQuantization {
   // Per output channel: real value of one accumulator step, max_i |W[o,i] * input_scale[i]| / 127
   // (for the first layer, input_scale is the same for every input: s_w[o] * s_in).
   std::vector<double> channel_scale;
-  std::size_t clamped_biases = 0;    // BiasOverflow::kClamp
-  std::size_t widened_channels = 0;  // BiasOverflow::kWidenWeightScale
-  std::size_t dead_channels = 0;     // multiplier 0
+  std::size_t clamped_biases = 0;      // BiasOverflow::kClamp
+  std::size_t widened_channels = 0;    // BiasOverflow::kWidenWeightScale
+  std::size_t dead_channels = 0;       // multiplier 0
   double bias_correction_steps = 0.0;  // largest bias change made by bias_correction
 };
 
 struct QuantizeDiagnostics {
   std::vector<LayerQuantization> layers;
+  // QuantizeOptions::search: the options kept and their agreement on the validation set.
+  QuantizeOptions chosen;
+  double validation_agreement = 0.0;
+  std::size_t candidates = 0;
   std::size_t clamped_biases = 0;
   std::size_t widened_channels = 0;
 };

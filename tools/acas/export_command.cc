@@ -1,9 +1,8 @@
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <ctime>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "offline/common/atomic_file.h"
@@ -20,7 +19,7 @@ namespace acas::cli {
 namespace {
 
 struct ExportArgs {
-  std::string model, key, output, calibration_csv, activation = "max", kernel;
+  std::string model, key, output, calibration_csv, activation = "search", kernel;
   std::size_t calibration_random = 10000;
   std::size_t check_random = 10000;
   std::size_t golden = 8;
@@ -73,21 +72,27 @@ void run_export(const ExportArgs& a) {
           ? offline::random_inputs(model.input(), a.calibration_random, a.seed)
           : csv_matrix(a.calibration_csv, model.input_dim());
   offline::QuantizeOptions options;
-  if (a.activation == "percentile") {
+  if (a.activation == "search") {
+    // The default: the best of the quantizer's grid on a validation set of its own seed.
+    options.search = true;
+  } else if (a.activation == "percentile") {
     options.activation = offline::ActivationCalibration::kPercentile;
     options.percentile = a.percentile;
   } else if (a.activation != "max") {
-    throw std::invalid_argument("--activation must be max or percentile, not '" + a.activation + "'");
+    throw std::invalid_argument("--activation must be search, max or percentile, not '" +
+                                a.activation + "'");
   }
   offline::QuantizeDiagnostics diagnostics;
-  const offline::QuantizedModel quantized = offline::quantize(model, calibration, options, &diagnostics);
+  const offline::QuantizedModel quantized =
+      offline::quantize(model, calibration, options, &diagnostics);
 
   // Judged on inputs the calibration never saw.
   const Eigen::MatrixXf check = offline::random_inputs(model.input(), a.check_random, a.seed + 1);
   const offline::QuantizationReport report =
       offline::compare(model, quantized, check, mlp::to_string(kernel.id));
 
-  const std::size_t golden = std::min<std::size_t>(a.golden, static_cast<std::size_t>(check.cols()));
+  const std::size_t golden =
+      std::min<std::size_t>(a.golden, static_cast<std::size_t>(check.cols()));
   offline::BlobContents contents;
   contents.model = &quantized;
   contents.golden_inputs.assign(check.data(), check.data() + golden * check.rows());
@@ -96,26 +101,26 @@ void run_export(const ExportArgs& a) {
       {"format", "acas-blob-manifest/1"},
       {"created_utc", utc_now()},
       {"toolchain", {{"name", "acas"}, {"version", kVersion}, {"git_commit", kGitCommit}}},
-      {"source",
-       {{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}}},
+      {"source", {{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}}},
       {"model",
-       {{"dims", [&] {
-          std::vector<int> dims{static_cast<int>(model.input_dim())};
-          for (const auto& layer : model.layers()) {
-            dims.push_back(static_cast<int>(layer.weights.rows()));
-          }
-          return dims;
-        }()},
+       {{"dims",
+         [&] {
+           std::vector<int> dims{static_cast<int>(model.input_dim())};
+           for (const auto& layer : model.layers()) {
+             dims.push_back(static_cast<int>(layer.weights.rows()));
+           }
+           return dims;
+         }()},
         {"output_rule", model.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin"},
         {"output_names", output_names(model)},
         {"observation_version", model.observation_version()}}},
       {"quantization",
-       {{"calibration", a.calibration_csv.empty()
-                            ? nlohmann::json{{"kind", "uniform in-range"},
-                                             {"count", a.calibration_random},
-                                             {"seed", a.seed}}
-                            : nlohmann::json{{"kind", "csv"}, {"path", a.calibration_csv},
-                                             {"count", calibration.cols()}}},
+       {{"calibration", a.calibration_csv.empty() ? nlohmann::json{{"kind", "uniform in-range"},
+                                                                   {"count", a.calibration_random},
+                                                                   {"seed", a.seed}}
+                                                  : nlohmann::json{{"kind", "csv"},
+                                                                   {"path", a.calibration_csv},
+                                                                   {"count", calibration.cols()}}},
         {"activation", a.activation},
         {"check", {{"kind", "uniform in-range"}, {"count", report.samples}, {"seed", a.seed + 1}}},
         {"kernel", report.kernel},
@@ -139,8 +144,8 @@ void run_export(const ExportArgs& a) {
 }  // namespace
 
 void add_export_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "export", "Quantize a float model to int8 and write a signed weight blob");
+  auto* cmd =
+      app.add_subcommand("export", "Quantize a float model to int8 and write a signed weight blob");
   auto a = std::make_shared<ExportArgs>();
   cmd->add_option("--model", a->model, "Float model file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--key", a->key, "Secret signing key (PREFIX.key from acas keygen)")
@@ -160,7 +165,9 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "Seed of the random calibration and check inputs");
   cmd->add_option("--golden", a->golden, "Golden vectors stored in the blob (1-16)")
       ->check(CLI::Range(1, static_cast<int>(config::kMaxGoldenVectors)));
-  cmd->add_option("--activation", a->activation, "Activation calibration: max or percentile");
+  cmd->add_option(
+      "--activation", a->activation,
+      "Activation calibration: search (default: best of a validated grid), max or percentile");
   cmd->add_option("--percentile", a->percentile, "Percentile for --activation percentile")
       ->check(CLI::Range(50.0, 100.0));
   cmd->add_option("--kernel", a->kernel, "Kernel for the report (default: fastest)");

@@ -14,7 +14,7 @@ inline constexpr std::size_t kMaxBatch = 64;   // inputs per inference call (int
 
 // Weight blob limits.
 inline constexpr std::size_t kMaxGoldenVectors = 16;
-inline constexpr std::size_t kMaxManifestBytes = 16 * 1024;
+inline constexpr std::size_t kMaxManifestBytes = std::size_t{16} * 1024;
 inline constexpr std::size_t kMaxTrustedKeys = 4;
 
 // Optimized kernels pack weights in blocks of 16 output rows x 4 inputs (see mlp/kernel.h); the

@@ -104,10 +104,11 @@ CpuFeatures detect_cpu_features() {
 #if defined(__x86_64__)
   // The compiler's builtin checks CPUID and that the OS saves the wide registers (XGETBV).
   __builtin_cpu_init();
-  cpu.avx2 = __builtin_cpu_supports("avx2") != 0;
-  cpu.avx512_vnni =
-      __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512bw") != 0 &&
-      __builtin_cpu_supports("avx512vl") != 0 && __builtin_cpu_supports("avx512vnni") != 0;
+  cpu.avx2 = static_cast<bool>(__builtin_cpu_supports("avx2"));
+  cpu.avx512_vnni = static_cast<bool>(__builtin_cpu_supports("avx512f")) &&
+                    static_cast<bool>(__builtin_cpu_supports("avx512bw")) &&
+                    static_cast<bool>(__builtin_cpu_supports("avx512vl")) &&
+                    static_cast<bool>(__builtin_cpu_supports("avx512vnni"));
 #elif defined(__aarch64__)
   cpu.neon = true;  // Advanced SIMD is mandatory in AArch64
 #if defined(__linux__)

@@ -9,7 +9,6 @@ namespace acas::mlp {
 namespace {
 
 using config::kAlignment;
-using config::kColBlock;
 using config::kMaxBatch;
 using config::kMaxLayers;
 using config::kMaxWidth;
@@ -191,7 +190,7 @@ bool carve(const ModelView& model, const KernelOps& kernel, ArenaCarver& carver,
   const Plan plan = make_plan(model);
   const std::uint16_t in_dim = model.layers[0].inputs;
   const std::uint16_t out_dim = model.layers[model.num_layers - 1].outputs;
-  visit.input(carver.take(in_dim * 4 * sizeof(float)));
+  visit.input(carver.take(sizeof(float) * 4 * in_dim));
   visit.output(carver.take_array<float>(out_dim), carver.take_array<float>(out_dim));
   for (std::size_t l = 0; l < model.num_layers; ++l) {
     const LayerView& src = model.layers[l];

@@ -27,18 +27,20 @@ TEST_P(AcasXuInt8, AgreesWithFloatOnRandomInputs) {
   const auto start = std::chrono::steady_clock::now();
   const FloatMlp model = read_nnet(fs::path(ACAS_TEST_DATA_DIR) / "nnet" / GetParam());
   QuantizeDiagnostics diag;
-  const QuantizedModel q =
-      quantize(model, random_inputs(model.input(), kCalibrationSamples, kCalibrationSeed), {}, &diag);
+  QuantizeOptions options;
+  options.search = true;  // as `acas export` does; validated on its own seed, not kTestSeed
+  const QuantizedModel q = quantize(
+      model, random_inputs(model.input(), kCalibrationSamples, kCalibrationSeed), options, &diag);
   EXPECT_EQ(diag.clamped_biases, 0U);
   const QuantizationReport r =
       compare(model, q, random_inputs(model.input(), kTestSamples, kTestSeed));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  std::cout << GetParam() << ": agreement " << 100.0 * r.agreement_rate << " % ("
-            << r.disagreements << " of " << r.samples << " differ), max |Q_int8 - Q_float| "
-            << r.max_abs_error << ", mean " << r.mean_abs_error << ", kernel " << r.kernel << ", "
-            << seconds << " s\n";
+  std::cout << GetParam() << ": agreement " << 100.0 * r.agreement_rate << " % (" << r.disagreements
+            << " of " << r.samples << " differ), max |Q_int8 - Q_float| " << r.max_abs_error
+            << ", mean " << r.mean_abs_error << ", kernel " << r.kernel << ", " << seconds
+            << " s\n";
   RecordProperty("agreement_rate", std::to_string(r.agreement_rate));
   RecordProperty("max_abs_error", std::to_string(r.max_abs_error));
   RecordProperty("mean_abs_error", std::to_string(r.mean_abs_error));

@@ -1,5 +1,7 @@
 // Post-training quantization: the fixed-point encoding and the properties of the int8 model on
 // small random networks.
+#include "offline/quantize/quantize.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 
 #include "offline/quantize/compare.h"
 #include "offline/quantize/fixed_point.h"
-#include "offline/quantize/quantize.h"
 #include "runtime/core/mlp/engine.h"
 
 namespace acas::offline {
@@ -44,7 +45,8 @@ TEST(EncodeMultiplier, DeadAndInvalidFactors) {
 FloatMlp small_net(std::uint64_t seed = 5) {
   FloatMlp m = FloatMlp::random({6, 16, 12, 4}, seed, mlp::OutputRule::kArgMax);
   auto layers = m.layers();
-  for (auto& l : layers) l.bias = Eigen::VectorXf::Random(l.bias.size()) * 0.3F;
+  for (auto& l : layers)
+    l.bias = Eigen::VectorXf::Random(l.bias.size()) * 0.3F;
   InputNormalization norm{Eigen::VectorXf::Constant(6, -2), Eigen::VectorXf::Constant(6, 4),
                           Eigen::VectorXf::Constant(6, 1), Eigen::VectorXf::Constant(6, 3)};
   OutputAffine affine{Eigen::VectorXf::LinSpaced(4, 1, 2), Eigen::VectorXf::LinSpaced(4, -1, 1)};
@@ -193,7 +195,8 @@ TEST(Quantize, Int8AgreesWithFloatOnASmallNetwork) {
   const QuantizationReport ref = compare(m, q, random_inputs(m.input(), 5000, 11), "reference");
   EXPECT_EQ(ref.max_abs_error, r.max_abs_error);
   EXPECT_EQ(ref.disagreements, r.disagreements);
-  EXPECT_THROW(compare(m, q, random_inputs(m.input(), 10, 1), "no-such-kernel"), std::runtime_error);
+  EXPECT_THROW(compare(m, q, random_inputs(m.input(), 10, 1), "no-such-kernel"),
+               std::runtime_error);
 }
 
 TEST(RandomInputs, InRangeAndSeeded) {

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Static checks: clang-format over all project C++ (reports, changes nothing) and clang-tidy with
+# runtime/.clang-tidy over the flight code. Usage: tools/lint.sh [BUILD_DIR] (a configured host
+# build; its compile_commands.json drives clang-tidy). Exits non-zero on any finding.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/dev}
+[ -f "${build}/compile_commands.json" ] || cmake --preset dev >/dev/null
+
+mapfile -t sources < <(git ls-files '*.h' '*.cc')
+clang-format --dry-run --Werror "${sources[@]}"
+
+# Only this architecture's kernels are in the compilation database.
+present=()
+while read -r f; do
+  grep -q "\"file\": \"$PWD/$f\"" "${build}/compile_commands.json" && present+=("$f")
+done < <(git ls-files 'runtime/*.cc')
+clang-tidy -p "${build}" --quiet "${present[@]}" 2>/dev/null
+echo "lint: clean (${#sources[@]} files formatted, ${#present[@]} runtime files tidy)"
