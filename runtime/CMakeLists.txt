@@ -8,14 +8,14 @@ set(ACAS_MLP_SOURCES
 
 # Each optimized kernel is compiled for its own instruction set; dispatch only calls it after
 # the CPU has been checked, so the rest of the binary stays baseline.
+# x86-64: the kernel files are compiled with the baseline flags and enable AVX2 / AVX-512 only
+# for their own internal-linkage SIMD code (#pragma GCC target after all includes), so no inline
+# function or template they emit out of line (a weak symbol the linker may pick for any caller)
+# can contain wide instructions. A per-file -mavx* flag would not guarantee that.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   list(APPEND ACAS_MLP_SOURCES
     core/mlp/kernels/avx2/avx2_kernel.cc
     core/mlp/kernels/avx512vnni/avx512vnni_kernel.cc)
-  set_source_files_properties(core/mlp/kernels/avx2/avx2_kernel.cc
-    PROPERTIES COMPILE_OPTIONS "-mavx2")
-  set_source_files_properties(core/mlp/kernels/avx512vnni/avx512vnni_kernel.cc
-    PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
   list(APPEND ACAS_MLP_SOURCES
     core/mlp/kernels/neon/neon_kernel.cc

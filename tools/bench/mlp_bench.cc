@@ -8,7 +8,8 @@
 // kernels and the engine's layer loop without the float input normalisation (25 values a row).
 //
 // Every benchmark reports `per_inference` (seconds per batch row) and items/s = batch rows/s;
-// stream_read reports bytes/s. tools/bench/ratios.py prints the ratios from --benchmark_format=json.
+// stream_read reports bytes/s. tools/bench/ratios.py prints the ratios from
+// --benchmark_format=json.
 #include <benchmark/benchmark.h>
 
 // GCC 12's AVX-512 headers trip its own -W(maybe-)uninitialized once inlined (GCC bug 105593,
@@ -44,7 +45,8 @@ constexpr std::uint64_t kSeed = 20240611;
 constexpr std::size_t kBatches[] = {1, 32};
 
 const acas::offline::QuantizedModel& paper_model() {
-  static const acas::offline::QuantizedModel model = acas::testing::random_network(kPaperDims, kSeed);
+  static const acas::offline::QuantizedModel model =
+      acas::testing::random_network(kPaperDims, kSeed);
   return model;
 }
 
@@ -59,16 +61,16 @@ std::size_t packed_weight_bytes() {
 
 void set_per_inference(benchmark::State& state, std::size_t batch) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * batch));
-  state.counters["per_inference"] = benchmark::Counter(
-      static_cast<double>(batch),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_inference"] =
+      benchmark::Counter(static_cast<double>(batch), benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
 }
 
 struct AlignedBytes {
   explicit AlignedBytes(std::size_t bytes)
       : storage(new std::byte[bytes + 64]()),
-        data(reinterpret_cast<std::byte*>(
-            (reinterpret_cast<std::uintptr_t>(storage.get()) + 63) / 64 * 64)),
+        data(reinterpret_cast<std::byte*>((reinterpret_cast<std::uintptr_t>(storage.get()) + 63) /
+                                          64 * 64)),
         size(bytes) {}
   std::unique_ptr<std::byte[]> storage;
   std::byte* data;
@@ -86,7 +88,8 @@ void bm_int8(benchmark::State& state, KernelId id) {
     state.SkipWithError("engine init failed");
     return;
   }
-  const auto x = acas::testing::random_inputs(batch, kPaperDims.front(), kSeed + 1);
+  const auto bytes = acas::testing::random_inputs(batch, kPaperDims.front(), kSeed + 1);
+  const std::vector<std::int8_t> x(bytes.begin(), bytes.end());  // first-layer inputs are int8
   std::vector<std::int32_t> acc(batch * engine.output_dim());
   for (auto _ : state) {
     if (engine.run_quantized(x, batch, acc) != acas::mlp::EngineStatus::kOk) {
@@ -127,7 +130,8 @@ Eigen::MatrixXf float_inputs(std::size_t batch) {
   Eigen::MatrixXf m(kPaperDims.front(), batch);  // one column per batch row
   for (std::size_t b = 0; b < batch; ++b) {
     for (std::size_t i = 0; i < kPaperDims.front(); ++i) {
-      m(i, b) = static_cast<float>(x[b * kPaperDims.front() + i]) / 127.0F;
+      const auto q = static_cast<std::int8_t>(x[b * kPaperDims.front() + i]);  // int8 inputs
+      m(i, b) = static_cast<float>(q) / 127.0F;
     }
   }
   return m;
@@ -230,8 +234,8 @@ void bm_stream(benchmark::State& state) {
 
 int main(int argc, char** argv) {
   const acas::mlp::CpuFeatures cpu = acas::mlp::detect_cpu_features();
-  for (KernelId id : {KernelId::kReference, KernelId::kAvx2, KernelId::kAvx512Vnni,
-                      KernelId::kNeon, KernelId::kNeonDot}) {
+  for (KernelId id : {KernelId::kReference, KernelId::kAvx2, KernelId::kAvx512Vnni, KernelId::kNeon,
+                      KernelId::kNeonDot}) {
     if (!acas::mlp::kernel_available(id, cpu)) {
       continue;
     }

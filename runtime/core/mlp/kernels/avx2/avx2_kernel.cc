@@ -1,6 +1,12 @@
 // AVX2 kernel: one packed weight block (16 rows x 4 inputs) is two ymm registers; vpmaddubsw
 // forms pair sums of int8 products in int16 and vpmaddwd with ones widens them to int32 row sums.
 // See README.md beside this file for why that is exact and how the tiles are chosen.
+//
+// ISA containment: this file is compiled with the baseline flags. Only the code between
+// `#pragma GCC push_options` / `pop_options` below, after every #include, is compiled for AVX2,
+// and all of it has internal linkage. So every function this object file emits with external
+// (weak/COMDAT) linkage, such as packed::pack_weights or packed::copy_bias, which the linker may
+// pick for other callers too, is baseline code.
 #include <immintrin.h>
 
 #include <cstring>
@@ -8,6 +14,7 @@
 #include "runtime/core/mlp/kernel.h"
 #include "runtime/core/mlp/kernels/kernel_registry.h"
 #include "runtime/core/mlp/kernels/packed_layout.h"
+#include "runtime/core/mlp/requantize.h"
 
 namespace acas::mlp {
 namespace {
@@ -16,30 +23,82 @@ using config::kColBlock;
 using config::kRowBlock;
 using packed::kBlockBytes;
 
+// --- baseline code ------------------------------------------------------------------------------
+
+// vpmaddubsw multiplies unsigned by signed bytes into saturating int16 pair sums, and a uint8
+// input (up to 255) times a weight (up to 127) would saturate a pair. So every input reaches it
+// as a signed byte s through the sign trick (|s| unsigned, w negated where s < 0): int8 inputs
+// as they are, uint8 inputs as s = x XOR 0x80 = x - 128, whose -128 * sum(w) the prepared bias
+// gives back: bias + 128 * rowsum(W[o]).
+constexpr std::int32_t kUnsignedInputShift = -128;
+
+void prepare(const LayerView& src, bool signed_inputs, std::int8_t* weights, std::int32_t* bias) {
+  packed::pack_weights(src, weights);
+  packed::copy_bias(src, signed_inputs ? 0 : -kUnsignedInputShift, bias);
+}
+
+std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
+  return packed::weight_bytes(inputs, outputs);
+}
+
+// --- AVX2 code: no #include below this line ------------------------------------------------------
+#pragma GCC push_options
+#pragma GCC target("avx2")
+
 // Half a block: 8 rows x 4 inputs, one ymm register.
 constexpr std::size_t kHalfBlockBytes = kBlockBytes / 2;
 
-void prepare(const LayerView& src, bool /*signed_inputs*/, std::int8_t* weights, std::int32_t* bias) {
-  packed::pack_weights(src, weights);
-  packed::copy_bias(src, 0, bias);
-}
+// How a tile reads its inputs. kSigned / kUnsigned: the layer's own rows, from which each group's
+// signed bytes s (x itself, or x XOR 0x80 = x - 128; prepare added 128 * rowsum to the bias) and
+// |s| are made after the broadcast. kSplit (batch 1): a row of s and, x_stride bytes after it, a
+// row of |s|, made once per layer by split_input(), so the stream loop only broadcasts them.
+enum class Input { kSigned, kUnsigned, kSplit };
 
-inline __m256i broadcast_input(const std::int8_t* x) {
+// Four input bytes, replicated to all 8 lanes, as the signed bytes s and their magnitudes |s|.
+template <Input kInput>
+inline void broadcast_input(const std::uint8_t* x, std::size_t x_stride, __m256i& s,
+                            __m256i& s_abs) {
   std::int32_t four = 0;
   std::memcpy(&four, x, sizeof(four));
-  return _mm256_set1_epi32(four);
+  s = _mm256_set1_epi32(four);
+  if constexpr (kInput == Input::kSplit) {
+    std::memcpy(&four, x + x_stride, sizeof(four));
+    s_abs = _mm256_set1_epi32(four);
+  } else {
+    if constexpr (kInput == Input::kUnsigned) {
+      s = _mm256_xor_si256(s, _mm256_set1_epi8(-128));
+    }
+    s_abs = _mm256_abs_epi8(s);
+  }
 }
 
-// vpmaddubsw saturates its int16 pair sums, but |x|, |w| <= 127 bound a pair by 2 * 127 * 127 =
-// 32258 < 32767, so it never does. Its first operand is unsigned: nonnegative inputs go in as they
-// are; signed ones go in as |x| with the weight's sign flipped where x < 0 (vpsignb), which gives
-// the same products (x = 0 zeroes the weight, also right). Weights are never -128, so negating
-// one cannot overflow.
-template <bool kSigned>
-inline __m256i products(__m256i xb, __m256i x_abs, __m256i w, __m256i ones) {
-  const __m256i pairs = kSigned ? _mm256_maddubs_epi16(x_abs, _mm256_sign_epi8(w, xb))
-                                : _mm256_maddubs_epi16(xb, w);
-  return _mm256_madd_epi16(pairs, ones);
+// One input row -> the rows of s and |s| that Input::kSplit reads, over the bytes a tile reads.
+inline void split_input(const std::uint8_t* x, std::size_t bytes, bool signed_inputs,
+                        std::uint8_t* s, std::uint8_t* s_abs) {
+  const __m256i flip = signed_inputs ? _mm256_setzero_si256() : _mm256_set1_epi8(-128);
+  std::size_t i = 0;
+  for (; i + 32 <= bytes; i += 32) {
+    const __m256i v =
+        _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(x + i)), flip);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s + i), v);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s_abs + i), _mm256_abs_epi8(v));
+  }
+  for (; i < bytes; ++i) {
+    const auto v = static_cast<std::int8_t>(signed_inputs ? x[i] : x[i] ^ 0x80U);
+    s[i] = static_cast<std::uint8_t>(v);
+    s_abs[i] = static_cast<std::uint8_t>(v < 0 ? -v : v);  // |-128| = 128 as uint8
+  }
+}
+
+// acc += p. The intrinsic is equivalent, but with the sign trick's extra registers GCC 12 then
+// keeps copies of several accumulators on the stack and stores them in every iteration of a
+// 2 x 2 tile; the asm with a read-write operand keeps each one in its register.
+inline void accumulate(__m256i& acc, __m256i p) {
+  asm("vpaddd %1, %0, %0" : "+x"(acc) : "x"(p));
+}
+
+inline __m256i products(__m256i s, __m256i s_abs, __m256i w, __m256i ones) {
+  return _mm256_madd_epi16(_mm256_maddubs_epi16(s_abs, _mm256_sign_epi8(w, s)), ones);
 }
 
 // Per-row requantization constants of one half block (8 rows), split into even and odd int32
@@ -62,42 +121,45 @@ inline Requant load_requant(const std::int32_t* multiplier, const std::int32_t* 
   return q;
 }
 
-// Values here are below 2^61, so the signed 64-bit compare is the unsigned one.
-inline __m256i min127_epi64(__m256i v) {
-  const __m256i limit = _mm256_set1_epi64x(127);
+// Values here are below 2^62, so the signed 64-bit compare is the unsigned one.
+inline __m256i min255_epi64(__m256i v) {
+  const __m256i limit = _mm256_set1_epi64x(kMaxActivation);
   return _mm256_blendv_epi8(v, limit, _mm256_cmpgt_epi64(v, limit));
 }
 
-// requantize_relu() on 8 lanes, as int32 in [0, 127]. Clamping at 0 first makes the ReLU and
+// requantize_relu() on 8 lanes, as int32 in [0, 255]. Clamping at 0 first makes the ReLU and
 // lets the product be unsigned; acc < 2^25 and multiplier < 2^31 keep product + round below
 // 2^62, so the logical right shift equals the scalar arithmetic one.
 inline __m256i requantize8(__m256i acc, const Requant& q) {
   const __m256i a = _mm256_max_epi32(acc, _mm256_setzero_si256());
   __m256i even = _mm256_mul_epu32(a, q.mult_even);
   __m256i odd = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), q.mult_odd);
-  even = min127_epi64(_mm256_srlv_epi64(_mm256_add_epi64(even, q.round_even), q.shift_even));
-  odd = min127_epi64(_mm256_srlv_epi64(_mm256_add_epi64(odd, q.round_odd), q.shift_odd));
+  even = min255_epi64(_mm256_srlv_epi64(_mm256_add_epi64(even, q.round_even), q.shift_even));
+  odd = min255_epi64(_mm256_srlv_epi64(_mm256_add_epi64(odd, q.round_odd), q.shift_odd));
   return _mm256_or_si256(even, _mm256_slli_epi64(odd, 32));
 }
 
-// Two halves of 8 int32 in [0, 127] -> 16 bytes in row order. vpackssdw interleaves 128-bit
-// lanes, which the 64-bit permute undoes before the final pack.
+// Two halves of 8 int32 in [0, 255] -> 16 bytes in row order (neither pack saturates: vpackssdw
+// keeps [0, 255] in int16, vpackuswb in uint8). vpackssdw interleaves 128-bit lanes, which the
+// 64-bit permute undoes before the final pack.
 inline __m128i narrow16(__m256i low, __m256i high) {
   const __m256i words = _mm256_permute4x64_epi64(_mm256_packs_epi32(low, high), 0xD8);
   return _mm_packus_epi16(_mm256_castsi256_si128(words), _mm256_extracti128_si256(words, 1));
 }
 
 // Independent accumulator chains: split the g loop when the tile alone has too few.
-constexpr int split_for(int chains) { return chains >= 8 ? 1 : (chains >= 4 ? 2 : 4); }
+constexpr int split_for(int chains) {
+  return chains >= 8 ? 1 : (chains >= 4 ? 2 : 4);
+}
 
 // RB row blocks x NB batch rows; 2 * RB * NB * S accumulators must fit the 16 ymm registers with
-// the ones vector, a broadcast and a temporary.
-template <bool kSigned, typename Out, int RB, int NB>
-void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std::size_t x_stride,
+// the ones and XOR constants, a broadcast s, |s| and a temporary.
+template <Input kInput, typename Out, int RB, int NB>
+void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x, std::size_t x_stride,
           Out* out, std::size_t out_stride) {
   constexpr int S = split_for(2 * RB * NB);
-  static_assert(RB <= 8 && NB <= 8 && 2 * RB * NB * S + 3 <= 16,
-                "a tile's accumulators, ones, broadcast and product must fit 16 ymm");
+  static_assert(RB <= 8 && NB <= 8 && 2 * RB * NB * S + 5 <= 16,
+                "a tile's accumulators, 2 constants, s, |s| and a product must fit 16 ymm");
   const std::size_t n_groups = packed::groups(layer.inputs);
   const std::size_t block_stride = n_groups * kBlockBytes;
   const std::int8_t* w = layer.weights + rb * block_stride;
@@ -119,8 +181,9 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std:
   auto step = [&](int s, std::size_t g) __attribute__((always_inline)) {
 #pragma GCC unroll 8
     for (int b = 0; b < NB; ++b) {
-      const __m256i xb = broadcast_input(x + b * x_stride + g * kColBlock);
-      const __m256i x_abs = kSigned ? _mm256_abs_epi8(xb) : xb;
+      __m256i xb;
+      __m256i x_abs;
+      broadcast_input<kInput>(x + b * x_stride + g * kColBlock, x_stride, xb, x_abs);
 #pragma GCC unroll 8
       for (int r = 0; r < RB; ++r) {
         const std::int8_t* block = w + r * block_stride + g * kBlockBytes;
@@ -128,8 +191,7 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std:
         for (int h = 0; h < 2; ++h) {
           const __m256i wv =
               _mm256_loadu_si256(reinterpret_cast<const __m256i*>(block + h * kHalfBlockBytes));
-          acc[s][r][b][h] =
-              _mm256_add_epi32(acc[s][r][b][h], products<kSigned>(xb, x_abs, wv, ones));
+          accumulate(acc[s][r][b][h], products(xb, x_abs, wv, ones));
         }
       }
     }
@@ -162,10 +224,10 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std:
       }
       Out* dst = out + b * out_stride + row;
       if constexpr (sizeof(Out) == 1) {
-        const __m256i low = requantize8(sum[0], load_requant(layer.multiplier + row,
-                                                             layer.shift + row));
-        const __m256i high = requantize8(sum[1], load_requant(layer.multiplier + row + 8,
-                                                              layer.shift + row + 8));
+        const __m256i low =
+            requantize8(sum[0], load_requant(layer.multiplier + row, layer.shift + row));
+        const __m256i high =
+            requantize8(sum[1], load_requant(layer.multiplier + row + 8, layer.shift + row + 8));
         _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), narrow16(low, high));
       } else {
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), sum[0]);
@@ -175,41 +237,41 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std:
   }
 }
 
-template <bool kSigned, typename Out, int RB, int K>
+template <Input kInput, typename Out, int RB, int K>
 void tile_remainder(std::size_t rows, const PreparedLayer& layer, std::size_t rb,
-                    const std::int8_t* x, std::size_t x_stride, Out* out, std::size_t out_stride) {
+                    const std::uint8_t* x, std::size_t x_stride, Out* out, std::size_t out_stride) {
   if constexpr (K > 0) {
     if (rows == K) {
-      tile<kSigned, Out, RB, K>(layer, rb, x, x_stride, out, out_stride);
+      tile<kInput, Out, RB, K>(layer, rb, x, x_stride, out, out_stride);
     } else {
-      tile_remainder<kSigned, Out, RB, K - 1>(rows, layer, rb, x, x_stride, out, out_stride);
+      tile_remainder<kInput, Out, RB, K - 1>(rows, layer, rb, x, x_stride, out, out_stride);
     }
   }
 }
 
 // Row blocks outer, so the RB row blocks' weights stay in L1 while every batch tile uses them.
-template <bool kSigned, typename Out, int RB, int NB>
-void batch_sweep(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x,
+template <Input kInput, typename Out, int RB, int NB>
+void batch_sweep(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
                  std::size_t x_stride, std::size_t batch, Out* out, std::size_t out_stride) {
   std::size_t b = 0;
   for (; b + NB <= batch; b += NB) {
-    tile<kSigned, Out, RB, NB>(layer, rb, x + b * x_stride, x_stride, out + b * out_stride,
-                               out_stride);
+    tile<kInput, Out, RB, NB>(layer, rb, x + b * x_stride, x_stride, out + b * out_stride,
+                              out_stride);
   }
-  tile_remainder<kSigned, Out, RB, NB - 1>(batch - b, layer, rb, x + b * x_stride, x_stride,
-                                           out + b * out_stride, out_stride);
+  tile_remainder<kInput, Out, RB, NB - 1>(batch - b, layer, rb, x + b * x_stride, x_stride,
+                                          out + b * out_stride, out_stride);
 }
 
-template <bool kSigned, typename Out, int RB, int NB>
-void sweep(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+template <Input kInput, typename Out, int RB, int NB>
+void sweep(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
            std::size_t batch, Out* out, std::size_t out_stride) {
   const std::size_t n_rb = packed::row_blocks(layer.outputs);
   std::size_t rb = 0;
   for (; rb + RB <= n_rb; rb += RB) {
-    batch_sweep<kSigned, Out, RB, NB>(layer, rb, x, x_stride, batch, out, out_stride);
+    batch_sweep<kInput, Out, RB, NB>(layer, rb, x, x_stride, batch, out, out_stride);
   }
   for (; rb < n_rb; ++rb) {
-    batch_sweep<kSigned, Out, 1, NB>(layer, rb, x, x_stride, batch, out, out_stride);
+    batch_sweep<kInput, Out, 1, NB>(layer, rb, x, x_stride, batch, out, out_stride);
   }
 }
 
@@ -220,42 +282,39 @@ constexpr int kRowBlocksBatch1 = 1;
 constexpr int kRowBlocksTile = 2;
 constexpr int kBatchTile = 2;
 
-template <bool kSigned, typename Out>
-void run_signed(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-                std::size_t batch, Out* out, std::size_t out_stride) {
-  if (batch == 1) {
-    sweep<kSigned, Out, kRowBlocksBatch1, 1>(layer, x, x_stride, batch, out, out_stride);
-  } else {
-    sweep<kSigned, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out, out_stride);
-  }
-}
-
 template <typename Out>
-void run(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-         std::size_t batch, Out* out, std::size_t out_stride) {
-  if (layer.signed_inputs) {
-    run_signed<true, Out>(layer, x, x_stride, batch, out, out_stride);
+void run(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride, std::size_t batch,
+         Out* out, std::size_t out_stride) {
+  if (batch == 1) {
+    constexpr std::size_t kRow = config::round_up(config::kMaxWidth, kColBlock);
+    alignas(32) std::uint8_t split[2 * kRow];
+    split_input(x, packed::groups(layer.inputs) * kColBlock, layer.signed_inputs, split,
+                split + kRow);
+    sweep<Input::kSplit, Out, kRowBlocksBatch1, 1>(layer, split, kRow, batch, out, out_stride);
+  } else if (layer.signed_inputs) {
+    sweep<Input::kSigned, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out,
+                                                           out_stride);
   } else {
-    run_signed<false, Out>(layer, x, x_stride, batch, out, out_stride);
+    sweep<Input::kUnsigned, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out,
+                                                             out_stride);
   }
 }
 
-// TRANSITION to the uint8-activation contract: signatures only, arithmetic still int8 [0, 127].
 void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
-  run<std::int8_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch,
-                   reinterpret_cast<std::int8_t*>(y), y_stride);
+  run<std::uint8_t>(layer, x, x_stride, batch, y, y_stride);
 }
 
 void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  run<std::int32_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch, acc,
-                    acc_stride);
+  run<std::int32_t>(layer, x, x_stride, batch, acc, acc_stride);
 }
+
+#pragma GCC pop_options
+// --- end of AVX2 code ----------------------------------------------------------------------------
 
 }  // namespace
 
-const KernelOps kAvx2Kernel{KernelId::kAvx2, packed::weight_bytes, prepare, hidden_layer,
-                            output_layer};
+const KernelOps kAvx2Kernel{KernelId::kAvx2, weight_bytes, prepare, hidden_layer, output_layer};
 
 }  // namespace acas::mlp

@@ -1,6 +1,13 @@
 // AVX-512 VNNI kernel: one packed weight block (16 rows x 4 inputs) is one zmm register, and one
 // vpdpbusd adds its 64 products into 16 int32 row sums. See README.md beside this file for the
-// layout, the unsigned-input trick and why the result is bit-exact with the reference kernel.
+// layout, how each input signedness reaches vpdpbusd and why the result is bit-exact with the
+// reference kernel.
+//
+// ISA containment: this file is compiled with the baseline flags. Only the code between
+// `#pragma GCC push_options` / `pop_options` below, after every #include, is compiled for
+// AVX-512, and all of it has internal linkage. So every function this object file emits with
+// external (weak/COMDAT) linkage, such as packed::pack_weights or packed::copy_bias, which the
+// linker may pick for other callers too, is baseline code.
 
 // GCC 12's AVX-512 headers trip its own -Wuninitialized once inlined (GCC bug 105593, fixed in
 // GCC 13): their _mm512_undefined_* helpers self-initialise on purpose. Silenced for them only.
@@ -15,6 +22,7 @@
 #include "runtime/core/mlp/kernel.h"
 #include "runtime/core/mlp/kernels/kernel_registry.h"
 #include "runtime/core/mlp/kernels/packed_layout.h"
+#include "runtime/core/mlp/requantize.h"
 
 namespace acas::mlp {
 namespace {
@@ -23,30 +31,36 @@ using config::kColBlock;
 using config::kRowBlock;
 using packed::kBlockBytes;
 
-// vpdpbusd multiplies unsigned by signed bytes. Inputs are signed, so the kernel feeds x + 128
-// (x XOR 0x80, in [1, 255]) and the prepared bias absorbs the extra 128 * rowsum(W[o]). Every
-// intermediate stays inside int32 (|bias| <= 2^24, 128 * rowsum <= 2^23, sum of products <= 2^24),
-// and wrap-around addition is exact anyway, so the final sum equals the reference's.
-constexpr std::int32_t kInputOffset = 128;
+// --- baseline code ------------------------------------------------------------------------------
 
-void prepare(const LayerView& src, bool /*signed_inputs*/, std::int8_t* weights, std::int32_t* bias) {
+// vpdpbusd multiplies unsigned by signed bytes. Hidden-layer inputs are uint8 already and go in as
+// they are. First-layer inputs are int8, so the kernel feeds x + 128 (x XOR 0x80, in [1, 255]) and
+// the prepared bias absorbs it: bias - 128 * rowsum(W[o]). Every intermediate stays inside int32
+// (|bias| <= 2^24, 128 * rowsum <= 2^23, sum of products <= 255 * 127 * 512 < 2^24), and
+// wrap-around addition is exact anyway, so the final sum equals the reference's.
+constexpr std::int32_t kSignedInputShift = 128;
+
+void prepare(const LayerView& src, bool signed_inputs, std::int8_t* weights, std::int32_t* bias) {
   packed::pack_weights(src, weights);
-  packed::copy_bias(src, 0, bias);
-  for (std::size_t o = 0; o < src.outputs; ++o) {
-    const std::int8_t* row = src.weights + o * src.inputs;
-    std::int32_t sum = 0;
-    for (std::size_t i = 0; i < src.inputs; ++i) {
-      sum += row[i];
-    }
-    bias[o] -= kInputOffset * sum;
-  }
+  packed::copy_bias(src, signed_inputs ? -kSignedInputShift : 0, bias);
 }
 
-// Four input bytes, replicated to all 16 lanes and shifted to unsigned.
-inline __m512i broadcast_offset_input(const std::int8_t* x) {
+std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
+  return packed::weight_bytes(inputs, outputs);
+}
+
+// --- AVX-512 code: no #include below this line ---------------------------------------------------
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vnni")
+
+// Four input bytes, replicated to all 16 lanes, as vpdpbusd's unsigned operand: uint8 inputs as
+// they are, int8 inputs shifted by +128 (prepare folded -128 * rowsum into the bias).
+template <bool kSigned>
+inline __m512i broadcast_input(const std::uint8_t* x) {
   std::int32_t four = 0;
   std::memcpy(&four, x, sizeof(four));
-  return _mm512_xor_si512(_mm512_set1_epi32(four), _mm512_set1_epi8(-128));
+  const __m512i xb = _mm512_set1_epi32(four);
+  return kSigned ? _mm512_xor_si512(xb, _mm512_set1_epi8(-128)) : xb;
 }
 
 // acc += the four u8 x s8 products of each lane. The intrinsic is equivalent, but GCC 12 then fails
@@ -77,12 +91,13 @@ inline Requant load_requant(const PreparedLayer& layer, std::size_t rb) {
   return q;
 }
 
-// requantize_relu() on 16 lanes. Clamping at 0 first makes the ReLU and lets the product be
-// unsigned; acc < 2^25 and multiplier < 2^31 keep product + round below 2^62, so the 64-bit
-// lanes never overflow and the logical right shift equals the scalar arithmetic one.
+// requantize_relu() on 16 lanes, as uint8 in [0, 255]. Clamping at 0 first makes the ReLU and
+// lets the product be unsigned; acc < 2^25 and multiplier < 2^31 keep product + round below 2^62,
+// so the 64-bit lanes never overflow and the logical right shift equals the scalar arithmetic
+// one. After min(., 255) in 64 bits every lane fits a byte, so vpmovdb's truncation is exact.
 inline __m128i requantize16(__m512i acc, const Requant& q) {
   const __m512i a = _mm512_max_epi32(acc, _mm512_setzero_si512());
-  const __m512i limit = _mm512_set1_epi64(127);
+  const __m512i limit = _mm512_set1_epi64(kMaxActivation);
   __m512i even = _mm512_mul_epu32(a, q.mult_even);
   __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), q.mult_odd);
   even = _mm512_srlv_epi64(_mm512_add_epi64(even, q.round_even), q.shift_even);
@@ -94,12 +109,14 @@ inline __m128i requantize16(__m512i acc, const Requant& q) {
 
 // Independent accumulator chains per row block and batch row: the g loop is split S ways when
 // the tile alone has too few chains to cover vpdpbusd's latency (batch 1, last layer).
-constexpr int split_for(int chains) { return chains >= 8 ? 1 : (chains >= 4 ? 2 : 4); }
+constexpr int split_for(int chains) {
+  return chains >= 8 ? 1 : (chains >= 4 ? 2 : 4);
+}
 
 // RB row blocks x NB batch rows: each weight register is reused NB times, each broadcast input
 // RB times, and all RB * NB * S accumulators stay in the 32 zmm registers.
-template <typename Out, int RB, int NB>
-void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std::size_t x_stride,
+template <bool kSigned, typename Out, int RB, int NB>
+void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x, std::size_t x_stride,
           Out* out, std::size_t out_stride) {
   constexpr int S = split_for(RB * NB);
   static_assert(RB <= 8 && NB <= 8 && RB * NB * S + RB + 2 <= 32,
@@ -128,7 +145,7 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std:
     }
 #pragma GCC unroll 8
     for (int b = 0; b < NB; ++b) {
-      const __m512i xb = broadcast_offset_input(x + b * x_stride + g * kColBlock);
+      const __m512i xb = broadcast_input<kSigned>(x + b * x_stride + g * kColBlock);
 #pragma GCC unroll 8
       for (int r = 0; r < RB; ++r) {
         dpbusd(acc[s][r][b], xb, wv[r]);
@@ -178,41 +195,42 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x, std:
 }
 
 // The last batch rows that do not fill a whole tile: one instantiation per remainder size.
-template <typename Out, int RB, int K>
+template <bool kSigned, typename Out, int RB, int K>
 void tile_remainder(std::size_t rows, const PreparedLayer& layer, std::size_t rb,
-                    const std::int8_t* x, std::size_t x_stride, Out* out, std::size_t out_stride) {
+                    const std::uint8_t* x, std::size_t x_stride, Out* out, std::size_t out_stride) {
   if constexpr (K > 0) {
     if (rows == K) {
-      tile<Out, RB, K>(layer, rb, x, x_stride, out, out_stride);
+      tile<kSigned, Out, RB, K>(layer, rb, x, x_stride, out, out_stride);
     } else {
-      tile_remainder<Out, RB, K - 1>(rows, layer, rb, x, x_stride, out, out_stride);
+      tile_remainder<kSigned, Out, RB, K - 1>(rows, layer, rb, x, x_stride, out, out_stride);
     }
   }
 }
 
 // All batch rows for RB row blocks starting at rb. The row blocks are the outer loop so that
 // their weights (RB * inputs * 16 bytes, at most 32 KiB) stay in L1 across the batch tiles.
-template <typename Out, int RB, int NB>
-void batch_sweep(const PreparedLayer& layer, std::size_t rb, const std::int8_t* x,
+template <bool kSigned, typename Out, int RB, int NB>
+void batch_sweep(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
                  std::size_t x_stride, std::size_t batch, Out* out, std::size_t out_stride) {
   std::size_t b = 0;
   for (; b + NB <= batch; b += NB) {
-    tile<Out, RB, NB>(layer, rb, x + b * x_stride, x_stride, out + b * out_stride, out_stride);
+    tile<kSigned, Out, RB, NB>(layer, rb, x + b * x_stride, x_stride, out + b * out_stride,
+                               out_stride);
   }
-  tile_remainder<Out, RB, NB - 1>(batch - b, layer, rb, x + b * x_stride, x_stride,
-                                  out + b * out_stride, out_stride);
+  tile_remainder<kSigned, Out, RB, NB - 1>(batch - b, layer, rb, x + b * x_stride, x_stride,
+                                           out + b * out_stride, out_stride);
 }
 
-template <typename Out, int RB, int NB>
-void sweep(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
+template <bool kSigned, typename Out, int RB, int NB>
+void sweep(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
            std::size_t batch, Out* out, std::size_t out_stride) {
   const std::size_t n_rb = packed::row_blocks(layer.outputs);
   std::size_t rb = 0;
   for (; rb + RB <= n_rb; rb += RB) {
-    batch_sweep<Out, RB, NB>(layer, rb, x, x_stride, batch, out, out_stride);
+    batch_sweep<kSigned, Out, RB, NB>(layer, rb, x, x_stride, batch, out, out_stride);
   }
   for (; rb < n_rb; ++rb) {
-    batch_sweep<Out, 1, NB>(layer, rb, x, x_stride, batch, out, out_stride);
+    batch_sweep<kSigned, Out, 1, NB>(layer, rb, x, x_stride, batch, out, out_stride);
   }
 }
 
@@ -225,32 +243,42 @@ constexpr int kRowBlocksBatch1 = 1;
 constexpr int kRowBlocksTile = 4;
 constexpr int kBatchTile = 6;
 
-template <typename Out>
-void run(const PreparedLayer& layer, const std::int8_t* x, std::size_t x_stride,
-         std::size_t batch, Out* out, std::size_t out_stride) {
+template <bool kSigned, typename Out>
+void run_signed(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                std::size_t batch, Out* out, std::size_t out_stride) {
   if (batch == 1) {
-    sweep<Out, kRowBlocksBatch1, 1>(layer, x, x_stride, batch, out, out_stride);
+    sweep<kSigned, Out, kRowBlocksBatch1, 1>(layer, x, x_stride, batch, out, out_stride);
   } else {
-    sweep<Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out, out_stride);
+    sweep<kSigned, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out, out_stride);
   }
 }
 
-// TRANSITION to the uint8-activation contract: signatures only, arithmetic still int8 [0, 127].
+template <typename Out>
+void run(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride, std::size_t batch,
+         Out* out, std::size_t out_stride) {
+  if (layer.signed_inputs) {
+    run_signed<true, Out>(layer, x, x_stride, batch, out, out_stride);
+  } else {
+    run_signed<false, Out>(layer, x, x_stride, batch, out, out_stride);
+  }
+}
+
 void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
-  run<std::int8_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch,
-                   reinterpret_cast<std::int8_t*>(y), y_stride);
+  run<std::uint8_t>(layer, x, x_stride, batch, y, y_stride);
 }
 
 void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                   std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  run<std::int32_t>(layer, reinterpret_cast<const std::int8_t*>(x), x_stride, batch, acc,
-                    acc_stride);
+  run<std::int32_t>(layer, x, x_stride, batch, acc, acc_stride);
 }
+
+#pragma GCC pop_options
+// --- end of AVX-512 code -------------------------------------------------------------------------
 
 }  // namespace
 
-const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni, packed::weight_bytes, prepare,
-                                  hidden_layer, output_layer};
+const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni, weight_bytes, prepare, hidden_layer,
+                                  output_layer};
 
 }  // namespace acas::mlp

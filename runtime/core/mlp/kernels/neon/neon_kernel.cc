@@ -63,7 +63,8 @@ int32x4_t requantize4(int32x4_t acc, const std::int32_t* multiplier, const std::
 }  // namespace
 
 void requantize_store16(int32x4_t a0, int32x4_t a1, int32x4_t a2, int32x4_t a3,
-                        const std::int32_t* multiplier, const std::int32_t* shift, std::uint8_t* y) {
+                        const std::int32_t* multiplier, const std::int32_t* shift,
+                        std::uint8_t* y) {
   const int32x4_t r0 = requantize4(a0, multiplier + 0, shift + 0);
   const int32x4_t r1 = requantize4(a1, multiplier + 4, shift + 4);
   const int32x4_t r2 = requantize4(a2, multiplier + 8, shift + 8);
@@ -93,7 +94,7 @@ struct Tile {
   std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
   const std::uint8_t* x;       // first input row of the tile
   std::size_t x_stride;
-  std::uint8_t flip;           // XORed into every input byte: kUnsignedInputFlip or 0
+  std::uint8_t flip;  // XORed into every input byte: kUnsignedInputFlip or 0
 };
 
 // Partial sums of one batch row: lo[j] lanes are (row 4j, inputs k0+k1), (4j, k2+k3),
@@ -236,8 +237,8 @@ void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t
                              y + b * y_stride, y_stride);
     }
     if (b < batch) {
-      hidden_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb, y + b * y_stride,
-                     y_stride);
+      hidden_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
+                     y + b * y_stride, y_stride);
     }
   }
 }
@@ -255,8 +256,8 @@ void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t
                              acc + b * acc_stride, acc_stride);
     }
     if (b < batch) {
-      output_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb, acc + b * acc_stride,
-                     acc_stride);
+      output_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
+                     acc + b * acc_stride, acc_stride);
     }
   }
 }

@@ -41,7 +41,7 @@ struct Tile {
   std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
   const std::uint8_t* x;       // first input row of the tile
   std::size_t x_stride;
-  std::uint8_t flip;           // XORed into every input byte: neon::kUnsignedInputFlip or 0
+  std::uint8_t flip;  // XORed into every input byte: neon::kUnsignedInputFlip or 0
 };
 
 // Accumulators of one batch row: acc[j] lanes are rows 4j..4j+3 of the row block. A tile of one
