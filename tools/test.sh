@@ -12,5 +12,5 @@ for preset in dev asan aarch64; do
   echo "=== ${preset}: configure, build, test"
   cmake --preset "${preset}" >/dev/null
   cmake --build --preset "${preset}" -j "${jobs}"
-  ctest --preset "${preset}" -j "${jobs}" --label-exclude 'long'
+  ctest --preset "${preset}" -j "${jobs}"
 done

@@ -140,13 +140,18 @@ struct Trap {
   ~Trap() { g_trap = false; }
 };
 
+// Keeps an allocation observable, so the compiler may not elide a new/delete or malloc/free pair.
+void* volatile g_escape = nullptr;
+
 TEST(NoAllocation, TheTrapSeesAllocations) {
   long seen = 0;
   {
     Trap trap;
-    auto* p = new int(3);
+    int* p = new int(3);
+    g_escape = p;
     delete p;
     void* q = std::malloc(8);
+    g_escape = q;
     std::free(q);
     seen = g_trapped_calls.load();
   }
