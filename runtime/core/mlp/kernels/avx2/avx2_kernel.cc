@@ -3,7 +3,8 @@
 // See README.md beside this file for why that is exact and how the tiles are chosen.
 //
 // ISA containment: this file is compiled with the baseline flags. Only the code between
-// `#pragma GCC push_options` / `pop_options` below, after every #include, is compiled for AVX2,
+// `#pragma GCC push_options` / `pop_options` below, after every #include but the shared
+// driver's (tile_driver.h: templates in an unnamed namespace, no #include), is compiled for AVX2,
 // and all of it has internal linkage. So every function this object file emits with external
 // (weak/COMDAT) linkage, such as packed::pack_weights or packed::copy_bias, which the linker may
 // pick for other callers too, is baseline code.
@@ -41,9 +42,18 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
   return packed::weight_bytes(inputs, outputs);
 }
 
-// --- AVX2 code: no #include below this line ------------------------------------------------------
+}  // namespace
+}  // namespace acas::mlp
+
+// --- AVX2 code: no #include below this line but the shared driver's -----------------------------
 #pragma GCC push_options
 #pragma GCC target("avx2")
+
+// Templates in an unnamed namespace only (see the header): instantiated here, for AVX2.
+#include "runtime/core/mlp/kernels/tile_driver.h"
+
+namespace acas::mlp {
+namespace {
 
 // Half a block: 8 rows x 4 inputs, one ymm register.
 constexpr std::size_t kHalfBlockBytes = kBlockBytes / 2;
@@ -147,17 +157,21 @@ inline __m128i narrow16(__m256i low, __m256i high) {
   return _mm_packus_epi16(_mm256_castsi256_si128(words), _mm256_extracti128_si256(words, 1));
 }
 
-// Independent accumulator chains: split the g loop when the tile alone has too few.
-constexpr int split_for(int chains) {
-  return chains >= 8 ? 1 : (chains >= 4 ? 2 : 4);
-}
-
+// The micro-tile for tile_driver.h, one per way of reading the inputs.
 // RB row blocks x NB batch rows; 2 * RB * NB * S accumulators must fit the 16 ymm registers with
 // the ones and XOR constants, a broadcast s, |s| and a temporary.
-template <Input kInput, typename Out, int RB, int NB>
-void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x, std::size_t x_stride,
-          Out* out, std::size_t out_stride) {
-  constexpr int S = split_for(2 * RB * NB);
+template <Input kInput>
+struct Tiles {
+  template <typename Out, int RB, int NB>
+  static void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
+                   std::size_t x_stride, Out* out, std::size_t out_stride);
+};
+
+template <Input kInput>
+template <typename Out, int RB, int NB>
+void Tiles<kInput>::tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
+                         std::size_t x_stride, Out* out, std::size_t out_stride) {
+  constexpr int S = tile_driver::group_split(2 * RB * NB);
   static_assert(RB <= 8 && NB <= 8 && 2 * RB * NB * S + 5 <= 16,
                 "a tile's accumulators, 2 constants, s, |s| and a product must fit 16 ymm");
   const std::size_t n_groups = packed::groups(layer.inputs);
@@ -237,44 +251,6 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x, std
   }
 }
 
-template <Input kInput, typename Out, int RB, int K>
-void tile_remainder(std::size_t rows, const PreparedLayer& layer, std::size_t rb,
-                    const std::uint8_t* x, std::size_t x_stride, Out* out, std::size_t out_stride) {
-  if constexpr (K > 0) {
-    if (rows == K) {
-      tile<kInput, Out, RB, K>(layer, rb, x, x_stride, out, out_stride);
-    } else {
-      tile_remainder<kInput, Out, RB, K - 1>(rows, layer, rb, x, x_stride, out, out_stride);
-    }
-  }
-}
-
-// Row blocks outer, so the RB row blocks' weights stay in L1 while every batch tile uses them.
-template <Input kInput, typename Out, int RB, int NB>
-void batch_sweep(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
-                 std::size_t x_stride, std::size_t batch, Out* out, std::size_t out_stride) {
-  std::size_t b = 0;
-  for (; b + NB <= batch; b += NB) {
-    tile<kInput, Out, RB, NB>(layer, rb, x + b * x_stride, x_stride, out + b * out_stride,
-                              out_stride);
-  }
-  tile_remainder<kInput, Out, RB, NB - 1>(batch - b, layer, rb, x + b * x_stride, x_stride,
-                                          out + b * out_stride, out_stride);
-}
-
-template <Input kInput, typename Out, int RB, int NB>
-void sweep(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-           std::size_t batch, Out* out, std::size_t out_stride) {
-  const std::size_t n_rb = packed::row_blocks(layer.outputs);
-  std::size_t rb = 0;
-  for (; rb + RB <= n_rb; rb += RB) {
-    batch_sweep<kInput, Out, RB, NB>(layer, rb, x, x_stride, batch, out, out_stride);
-  }
-  for (; rb < n_rb; ++rb) {
-    batch_sweep<kInput, Out, 1, NB>(layer, rb, x, x_stride, batch, out, out_stride);
-  }
-}
-
 // Batch 1 walks the weights in memory order (one row block, g split 4 ways = 8 accumulator
 // chains), a single sequential stream. Larger batches: 2 row blocks x 2 rows = 8 accumulators,
 // each weight load used twice (2 x 3 and larger tiles spill under GCC 12).
@@ -282,39 +258,33 @@ constexpr int kRowBlocksBatch1 = 1;
 constexpr int kRowBlocksTile = 2;
 constexpr int kBatchTile = 2;
 
-template <typename Out>
-void run(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride, std::size_t batch,
-         Out* out, std::size_t out_stride) {
-  if (batch == 1) {
-    constexpr std::size_t kRow = config::round_up(config::kMaxWidth, kColBlock);
-    alignas(32) std::uint8_t split[2 * kRow];
-    split_input(x, packed::groups(layer.inputs) * kColBlock, layer.signed_inputs, split,
-                split + kRow);
-    sweep<Input::kSplit, Out, kRowBlocksBatch1, 1>(layer, split, kRow, batch, out, out_stride);
-  } else if (layer.signed_inputs) {
-    sweep<Input::kSigned, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out,
-                                                           out_stride);
-  } else {
-    sweep<Input::kUnsigned, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out,
-                                                             out_stride);
+struct Avx2 {
+  template <typename Out>
+  static void run(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, Out* out, std::size_t out_stride) {
+    if (batch == 1) {
+      constexpr std::size_t kRow = config::round_up(config::kMaxWidth, kColBlock);
+      alignas(32) std::uint8_t split[2 * kRow];
+      split_input(x, packed::groups(layer.inputs) * kColBlock, layer.signed_inputs, split,
+                  split + kRow);
+      tile_driver::sweep<Tiles<Input::kSplit>, Out, kRowBlocksBatch1, 1>(layer, split, kRow, batch,
+                                                                         out, out_stride);
+    } else if (layer.signed_inputs) {
+      tile_driver::sweep<Tiles<Input::kSigned>, Out, kRowBlocksTile, kBatchTile>(
+          layer, x, x_stride, batch, out, out_stride);
+    } else {
+      tile_driver::sweep<Tiles<Input::kUnsigned>, Out, kRowBlocksTile, kBatchTile>(
+          layer, x, x_stride, batch, out, out_stride);
+    }
   }
-}
-
-void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
-  run<std::uint8_t>(layer, x, x_stride, batch, y, y_stride);
-}
-
-void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  run<std::int32_t>(layer, x, x_stride, batch, acc, acc_stride);
-}
+};
 
 #pragma GCC pop_options
 // --- end of AVX2 code ----------------------------------------------------------------------------
 
 }  // namespace
 
-const KernelOps kAvx2Kernel{KernelId::kAvx2, weight_bytes, prepare, hidden_layer, output_layer};
+const KernelOps kAvx2Kernel{KernelId::kAvx2, weight_bytes, prepare, tile_driver::hidden_layer<Avx2>,
+                            tile_driver::output_layer<Avx2>};
 
 }  // namespace acas::mlp

@@ -4,7 +4,8 @@
 // reference kernel.
 //
 // ISA containment: this file is compiled with the baseline flags. Only the code between
-// `#pragma GCC push_options` / `pop_options` below, after every #include, is compiled for
+// `#pragma GCC push_options` / `pop_options` below, after every #include but the shared
+// driver's (tile_driver.h: templates in an unnamed namespace, no #include), is compiled for
 // AVX-512, and all of it has internal linkage. So every function this object file emits with
 // external (weak/COMDAT) linkage, such as packed::pack_weights or packed::copy_bias, which the
 // linker may pick for other callers too, is baseline code.
@@ -49,9 +50,18 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
   return packed::weight_bytes(inputs, outputs);
 }
 
-// --- AVX-512 code: no #include below this line ---------------------------------------------------
+}  // namespace
+}  // namespace acas::mlp
+
+// --- AVX-512 code: no #include below this line but the shared driver's --------------------------
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512bw,avx512vl,avx512vnni")
+
+// Templates in an unnamed namespace only (see the header): instantiated here, for AVX-512.
+#include "runtime/core/mlp/kernels/tile_driver.h"
+
+namespace acas::mlp {
+namespace {
 
 // Four input bytes, replicated to all 16 lanes, as vpdpbusd's unsigned operand: uint8 inputs as
 // they are, int8 inputs shifted by +128 (prepare folded -128 * rowsum into the bias).
@@ -107,18 +117,21 @@ inline __m128i requantize16(__m512i acc, const Requant& q) {
   return _mm512_cvtepi32_epi8(_mm512_or_si512(even, _mm512_slli_epi64(odd, 32)));
 }
 
-// Independent accumulator chains per row block and batch row: the g loop is split S ways when
-// the tile alone has too few chains to cover vpdpbusd's latency (batch 1, last layer).
-constexpr int split_for(int chains) {
-  return chains >= 8 ? 1 : (chains >= 4 ? 2 : 4);
-}
-
+// The micro-tile for tile_driver.h, one per input signedness.
 // RB row blocks x NB batch rows: each weight register is reused NB times, each broadcast input
 // RB times, and all RB * NB * S accumulators stay in the 32 zmm registers.
-template <bool kSigned, typename Out, int RB, int NB>
-void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x, std::size_t x_stride,
-          Out* out, std::size_t out_stride) {
-  constexpr int S = split_for(RB * NB);
+template <bool kSigned>
+struct Tiles {
+  template <typename Out, int RB, int NB>
+  static void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
+                   std::size_t x_stride, Out* out, std::size_t out_stride);
+};
+
+template <bool kSigned>
+template <typename Out, int RB, int NB>
+void Tiles<kSigned>::tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
+                          std::size_t x_stride, Out* out, std::size_t out_stride) {
+  constexpr int S = tile_driver::group_split(RB * NB);
   static_assert(RB <= 8 && NB <= 8 && RB * NB * S + RB + 2 <= 32,
                 "a tile's accumulators, weights, broadcast and XOR constant must fit 32 zmm");
   const std::size_t n_groups = packed::groups(layer.inputs);
@@ -194,46 +207,6 @@ void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x, std
   }
 }
 
-// The last batch rows that do not fill a whole tile: one instantiation per remainder size.
-template <bool kSigned, typename Out, int RB, int K>
-void tile_remainder(std::size_t rows, const PreparedLayer& layer, std::size_t rb,
-                    const std::uint8_t* x, std::size_t x_stride, Out* out, std::size_t out_stride) {
-  if constexpr (K > 0) {
-    if (rows == K) {
-      tile<kSigned, Out, RB, K>(layer, rb, x, x_stride, out, out_stride);
-    } else {
-      tile_remainder<kSigned, Out, RB, K - 1>(rows, layer, rb, x, x_stride, out, out_stride);
-    }
-  }
-}
-
-// All batch rows for RB row blocks starting at rb. The row blocks are the outer loop so that
-// their weights (RB * inputs * 16 bytes, at most 32 KiB) stay in L1 across the batch tiles.
-template <bool kSigned, typename Out, int RB, int NB>
-void batch_sweep(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
-                 std::size_t x_stride, std::size_t batch, Out* out, std::size_t out_stride) {
-  std::size_t b = 0;
-  for (; b + NB <= batch; b += NB) {
-    tile<kSigned, Out, RB, NB>(layer, rb, x + b * x_stride, x_stride, out + b * out_stride,
-                               out_stride);
-  }
-  tile_remainder<kSigned, Out, RB, NB - 1>(batch - b, layer, rb, x + b * x_stride, x_stride,
-                                           out + b * out_stride, out_stride);
-}
-
-template <bool kSigned, typename Out, int RB, int NB>
-void sweep(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-           std::size_t batch, Out* out, std::size_t out_stride) {
-  const std::size_t n_rb = packed::row_blocks(layer.outputs);
-  std::size_t rb = 0;
-  for (; rb + RB <= n_rb; rb += RB) {
-    batch_sweep<kSigned, Out, RB, NB>(layer, rb, x, x_stride, batch, out, out_stride);
-  }
-  for (; rb < n_rb; ++rb) {
-    batch_sweep<kSigned, Out, 1, NB>(layer, rb, x, x_stride, batch, out, out_stride);
-  }
-}
-
 // Batch 1 is bound by streaming the weights, so it walks them in memory order: one row block at a
 // time, which makes each layer a single sequential stream for the hardware prefetcher, with the g
 // loop split 4 ways for independent vpdpbusd chains. (Measured: 4 or 8 row blocks side by side,
@@ -243,42 +216,37 @@ constexpr int kRowBlocksBatch1 = 1;
 constexpr int kRowBlocksTile = 4;
 constexpr int kBatchTile = 6;
 
-template <bool kSigned, typename Out>
-void run_signed(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                std::size_t batch, Out* out, std::size_t out_stride) {
-  if (batch == 1) {
-    sweep<kSigned, Out, kRowBlocksBatch1, 1>(layer, x, x_stride, batch, out, out_stride);
-  } else {
-    sweep<kSigned, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out, out_stride);
+struct Avx512Vnni {
+  template <bool kSigned, typename Out>
+  static void run_signed(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                         std::size_t batch, Out* out, std::size_t out_stride) {
+    if (batch == 1) {
+      tile_driver::sweep<Tiles<kSigned>, Out, kRowBlocksBatch1, 1>(layer, x, x_stride, batch, out,
+                                                                   out_stride);
+    } else {
+      tile_driver::sweep<Tiles<kSigned>, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch,
+                                                                          out, out_stride);
+    }
   }
-}
 
-template <typename Out>
-void run(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride, std::size_t batch,
-         Out* out, std::size_t out_stride) {
-  if (layer.signed_inputs) {
-    run_signed<true, Out>(layer, x, x_stride, batch, out, out_stride);
-  } else {
-    run_signed<false, Out>(layer, x, x_stride, batch, out, out_stride);
+  template <typename Out>
+  static void run(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, Out* out, std::size_t out_stride) {
+    if (layer.signed_inputs) {
+      run_signed<true, Out>(layer, x, x_stride, batch, out, out_stride);
+    } else {
+      run_signed<false, Out>(layer, x, x_stride, batch, out, out_stride);
+    }
   }
-}
-
-void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
-  run<std::uint8_t>(layer, x, x_stride, batch, y, y_stride);
-}
-
-void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  run<std::int32_t>(layer, x, x_stride, batch, acc, acc_stride);
-}
+};
 
 #pragma GCC pop_options
 // --- end of AVX-512 code -------------------------------------------------------------------------
 
 }  // namespace
 
-const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni, weight_bytes, prepare, hidden_layer,
-                                  output_layer};
+const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni, weight_bytes, prepare,
+                                  tile_driver::hidden_layer<Avx512Vnni>,
+                                  tile_driver::output_layer<Avx512Vnni>};
 
 }  // namespace acas::mlp

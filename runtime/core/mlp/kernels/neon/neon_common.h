@@ -1,9 +1,13 @@
 // What the two Arm kernels (neon/ and neon_dot/) share: the packed layout's prepare step and the
-// vectorised requantization. Both are defined once, in neon_kernel.cc, which is compiled for the
-// Armv8-A baseline. The dot-product kernel calls them instead of instantiating its own copies,
-// because its translation unit is compiled with -march=armv8.2-a+dotprod: an inline function
-// emitted there could be the copy the linker keeps for everyone, and then baseline code (the
-// reference kernel's callers included) would run instructions the CPU may not have.
+// vectorised requantization, and the tile wrapper around each kernel's dot product that plugs it
+// into kernels/tile_driver.h. prepare and requantization are defined once, in neon_kernel.cc,
+// which is compiled for the Armv8-A baseline. The dot-product kernel calls them instead of
+// instantiating its own copies, because its translation unit is compiled with
+// -march=armv8.2-a+dotprod: an inline function emitted there could be the copy the linker keeps
+// for everyone, and then baseline code (the reference kernel's callers included) would run
+// instructions the CPU may not have. For the same reason everything else here is either a
+// constant, a plain struct, or a template in an unnamed namespace (internal linkage: each kernel's
+// translation unit instantiates its own copy, for its own ISA, which no other object can pick).
 #pragma once
 
 #include <arm_neon.h>
@@ -11,7 +15,12 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "runtime/core/config/capacities.h"
+#include "runtime/core/mlp/kernel.h"
+#include "runtime/core/mlp/kernels/packed_layout.h"
 #include "runtime/core/mlp/model_view.h"
+// After kernel.h and packed_layout.h, which it uses; templates in an unnamed namespace only.
+#include "runtime/core/mlp/kernels/tile_driver.h"
 
 namespace acas::mlp::neon {
 
@@ -37,5 +46,59 @@ inline constexpr std::uint8_t kUnsignedInputFlip = 0x80;
 // requantize.h.
 void requantize_store16(int32x4_t a0, int32x4_t a1, int32x4_t a2, int32x4_t a3,
                         const std::int32_t* multiplier, const std::int32_t* shift, std::uint8_t* y);
+
+// The inputs of one batch tile and the row block's weights.
+struct Tile {
+  const std::int8_t* weights;  // block (rb, 0); the row block's groups follow contiguously
+  std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
+  const std::uint8_t* x;       // first input row of the tile
+  std::size_t x_stride;
+  std::uint8_t flip;  // XORed into every input byte: kUnsignedInputFlip or 0
+};
+
+namespace {
+
+// An Arm kernel for tile_driver.h: tiles of one row block x kTileRows batch rows, on the kernel's
+//
+//   template <std::size_t kRows>
+//   static void Dot::dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]);
+//
+// which sets out[r][j] = bias + W x for rows 4j..4j+3 of the row block, batch row r of the tile.
+// Hidden layers requantize the sums to uint8, the output layer stores them as they are. Row block
+// outer, batch tiles inner: one row block's weights (at most 8 KiB) stay in L1 while every batch
+// row passes over them; groups <= kMaxWidth / 4 (the engine validated the widths).
+template <class Dot, int kTileRows>
+struct Kernel {
+  template <typename Out, int RB, int NB>
+  static void tile(const PreparedLayer& layer, std::size_t rb, const std::uint8_t* x,
+                   std::size_t x_stride, Out* out, std::size_t out_stride) {
+    static_assert(RB == 1, "the Arm kernels' tiles are one row block high");
+    const std::size_t n_groups = packed::groups(layer.inputs);
+    const std::size_t row = rb * config::kRowBlock;
+    const Tile t{layer.weights + rb * n_groups * packed::kBlockBytes, n_groups, x, x_stride,
+                 layer.signed_inputs ? std::uint8_t{0} : kUnsignedInputFlip};
+    int32x4_t sums[NB][4];
+    Dot::template dot_tile<NB>(t, layer.bias + row, sums);
+    for (std::size_t r = 0; r < NB; ++r) {
+      if constexpr (sizeof(Out) == 1) {
+        requantize_store16(sums[r][0], sums[r][1], sums[r][2], sums[r][3], layer.multiplier + row,
+                           layer.shift + row, out + r * out_stride + row);
+      } else {
+        for (std::size_t j = 0; j < 4; ++j) {
+          vst1q_s32(out + r * out_stride + row + j * 4, sums[r][j]);
+        }
+      }
+    }
+  }
+
+  // Bounds: row_blocks <= kMaxWidth / 16, batch <= kMaxBatch (Engine::check_call).
+  template <typename Out>
+  static void run(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
+                  std::size_t batch, Out* out, std::size_t out_stride) {
+    tile_driver::sweep<Kernel, Out, 1, kTileRows>(layer, x, x_stride, batch, out, out_stride);
+  }
+};
+
+}  // namespace
 
 }  // namespace acas::mlp::neon

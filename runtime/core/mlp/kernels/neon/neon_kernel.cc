@@ -81,21 +81,13 @@ void requantize_store16(int32x4_t a0, int32x4_t a1, int32x4_t a2, int32x4_t a3,
 
 namespace {
 
-using config::kRowBlock;
 using packed::kBlockBytes;
 
 // Batch rows that share each loaded weight block: 2 rows x 8 accumulators = 16 of the 32 vector
 // registers, leaving room for the weights, the replicated inputs and the products.
-constexpr std::size_t kTileRows = 2;
+constexpr int kTileRows = 2;
 
-// The inputs of one batch tile and the row block's weights.
-struct Tile {
-  const std::int8_t* weights;  // block (rb, 0); the row block's groups follow contiguously
-  std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
-  const std::uint8_t* x;       // first input row of the tile
-  std::size_t x_stride;
-  std::uint8_t flip;  // XORed into every input byte: kUnsignedInputFlip or 0
-};
+using neon::Tile;
 
 // Partial sums of one batch row: lo[j] lanes are (row 4j, inputs k0+k1), (4j, k2+k3),
 // (4j+1, k0+k1), (4j+1, k2+k3); hi[j] the same for rows 4j+2 and 4j+3. Eight independent
@@ -153,9 +145,15 @@ template <std::size_t kRows>
   }
 }
 
-// out[r][j] = bias + W x for rows 4j..4j+3 of the row block, batch row r of the tile.
+// The dot product for neon::Kernel (neon_common.h): out[r][j] = bias + W x for rows 4j..4j+3 of
+// the row block, batch row r of the tile.
+struct Dot {
+  template <std::size_t kRows>
+  static void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]);
+};
+
 template <std::size_t kRows>
-void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]) {
+void Dot::dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]) {
   Partial acc[kRows];
   for (std::size_t r = 0; r < kRows; ++r) {
     for (std::size_t j = 0; j < 4; ++j) {
@@ -197,74 +195,11 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
   }
 }
 
-template <std::size_t kRows>
-void hidden_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::uint8_t* y,
-                 std::size_t y_stride) {
-  int32x4_t acc[kRows][4];
-  dot_tile<kRows>(t, layer.bias + rb * kRowBlock, acc);
-  for (std::size_t r = 0; r < kRows; ++r) {
-    neon::requantize_store16(acc[r][0], acc[r][1], acc[r][2], acc[r][3],
-                             layer.multiplier + rb * kRowBlock, layer.shift + rb * kRowBlock,
-                             y + r * y_stride + rb * kRowBlock);
-  }
-}
-
-template <std::size_t kRows>
-void output_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::int32_t* acc,
-                 std::size_t acc_stride) {
-  int32x4_t sums[kRows][4];
-  dot_tile<kRows>(t, layer.bias + rb * kRowBlock, sums);
-  for (std::size_t r = 0; r < kRows; ++r) {
-    for (std::size_t j = 0; j < 4; ++j) {
-      vst1q_s32(acc + r * acc_stride + rb * kRowBlock + j * 4, sums[r][j]);
-    }
-  }
-}
-
-// Row block outer, batch tiles inner: one row block's weights (at most 8 KiB) stay in L1 while
-// every batch row passes over them. Bounds: row_blocks <= kMaxWidth / 16 and groups <=
-// kMaxWidth / 4 (the engine validated the widths), batch <= kMaxBatch (Engine::check_call).
-void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
-  const std::size_t n_groups = packed::groups(layer.inputs);
-  const std::size_t blocks = packed::row_blocks(layer.outputs);
-  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
-  for (std::size_t rb = 0; rb < blocks; ++rb) {
-    const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
-    std::size_t b = 0;
-    for (; b + kTileRows <= batch; b += kTileRows) {
-      hidden_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
-                             y + b * y_stride, y_stride);
-    }
-    if (b < batch) {
-      hidden_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
-                     y + b * y_stride, y_stride);
-    }
-  }
-}
-
-void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  const std::size_t n_groups = packed::groups(layer.inputs);
-  const std::size_t blocks = packed::row_blocks(layer.outputs);
-  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
-  for (std::size_t rb = 0; rb < blocks; ++rb) {
-    const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
-    std::size_t b = 0;
-    for (; b + kTileRows <= batch; b += kTileRows) {
-      output_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
-                             acc + b * acc_stride, acc_stride);
-    }
-    if (b < batch) {
-      output_tile<1>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
-                     acc + b * acc_stride, acc_stride);
-    }
-  }
-}
+using Neon = neon::Kernel<Dot, kTileRows>;
 
 }  // namespace
 
-const KernelOps kNeonKernel{KernelId::kNeon, neon::weight_bytes, neon::prepare, hidden_layer,
-                            output_layer};
+const KernelOps kNeonKernel{KernelId::kNeon, neon::weight_bytes, neon::prepare,
+                            tile_driver::hidden_layer<Neon>, tile_driver::output_layer<Neon>};
 
 }  // namespace acas::mlp

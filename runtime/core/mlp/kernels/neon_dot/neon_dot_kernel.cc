@@ -29,20 +29,13 @@
 namespace acas::mlp {
 namespace {
 
-using config::kRowBlock;
 using packed::kBlockBytes;
 
 // Batch rows that share each loaded weight block: 4 rows x 4 accumulators = 16 registers, plus
 // 4 for the block and 4 for the inputs, within the 32 vector registers without spilling.
-constexpr std::size_t kTileRows = 4;
+constexpr int kTileRows = 4;
 
-struct Tile {
-  const std::int8_t* weights;  // block (rb, 0); the row block's groups follow contiguously
-  std::size_t groups;          // ceil(inputs / 4), at most kMaxWidth / 4
-  const std::uint8_t* x;       // first input row of the tile
-  std::size_t x_stride;
-  std::uint8_t flip;  // XORed into every input byte: neon::kUnsignedInputFlip or 0
-};
+using neon::Tile;
 
 // Accumulators of one batch row: acc[j] lanes are rows 4j..4j+3 of the row block. A tile of one
 // row (batch 1, or the last row of an odd batch) has only these four dependency chains, each
@@ -70,9 +63,16 @@ void group_lane(const std::int8_t* w, const int8x16_t (&four)[kRows], Accumulato
   }
 }
 
-// out[r][j] = bias + W x for rows 4j..4j+3 of the row block, batch row r of the tile.
+// The dot product for neon::Kernel (neon/neon_common.h): out[r][j] = bias + W x for rows
+// 4j..4j+3 of the row block, batch row r of the tile. The 0..3 batch rows left after the full
+// tiles get a tile of their own size (tile_driver.h).
+struct Dot {
+  template <std::size_t kRows>
+  static void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]);
+};
+
 template <std::size_t kRows>
-void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]) {
+void Dot::dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]) {
   Accumulators<kRows> a;
   for (std::size_t j = 0; j < 4; ++j) {
     const int32x4_t b = vld1q_s32(bias + j * 4);
@@ -118,98 +118,15 @@ void dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4
   }
 }
 
-template <std::size_t kRows>
-void hidden_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::uint8_t* y,
-                 std::size_t y_stride) {
-  int32x4_t acc[kRows][4];
-  dot_tile<kRows>(t, layer.bias + rb * kRowBlock, acc);
-  for (std::size_t r = 0; r < kRows; ++r) {
-    neon::requantize_store16(acc[r][0], acc[r][1], acc[r][2], acc[r][3],
-                             layer.multiplier + rb * kRowBlock, layer.shift + rb * kRowBlock,
-                             y + r * y_stride + rb * kRowBlock);
-  }
-}
-
-template <std::size_t kRows>
-void output_tile(const Tile& t, const PreparedLayer& layer, std::size_t rb, std::int32_t* acc,
-                 std::size_t acc_stride) {
-  int32x4_t sums[kRows][4];
-  dot_tile<kRows>(t, layer.bias + rb * kRowBlock, sums);
-  for (std::size_t r = 0; r < kRows; ++r) {
-    for (std::size_t j = 0; j < 4; ++j) {
-      vst1q_s32(acc + r * acc_stride + rb * kRowBlock + j * 4, sums[r][j]);
-    }
-  }
-}
-
-// Row block outer, batch tiles inner: one row block's weights (at most 8 KiB) stay in L1 while
-// every batch row passes over them. Bounds: row_blocks <= kMaxWidth / 16 and groups <=
-// kMaxWidth / 4 (the engine validated the widths), batch <= kMaxBatch (Engine::check_call).
-// The 0..3 rows left after the full tiles get a tile of their own size.
-void hidden_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::uint8_t* y, std::size_t y_stride) {
-  const std::size_t n_groups = packed::groups(layer.inputs);
-  const std::size_t blocks = packed::row_blocks(layer.outputs);
-  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
-  for (std::size_t rb = 0; rb < blocks; ++rb) {
-    const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
-    std::size_t b = 0;
-    for (; b + kTileRows <= batch; b += kTileRows) {
-      hidden_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
-                             y + b * y_stride, y_stride);
-    }
-    const Tile rest{w, n_groups, x + b * x_stride, x_stride, flip};
-    switch (batch - b) {
-      case 3:
-        hidden_tile<3>(rest, layer, rb, y + b * y_stride, y_stride);
-        break;
-      case 2:
-        hidden_tile<2>(rest, layer, rb, y + b * y_stride, y_stride);
-        break;
-      case 1:
-        hidden_tile<1>(rest, layer, rb, y + b * y_stride, y_stride);
-        break;
-      default:
-        break;  // 0: the batch was a multiple of the tile
-    }
-  }
-}
-
-void output_layer(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
-                  std::size_t batch, std::int32_t* acc, std::size_t acc_stride) {
-  const std::size_t n_groups = packed::groups(layer.inputs);
-  const std::size_t blocks = packed::row_blocks(layer.outputs);
-  const std::uint8_t flip = layer.signed_inputs ? 0 : neon::kUnsignedInputFlip;
-  for (std::size_t rb = 0; rb < blocks; ++rb) {
-    const std::int8_t* w = layer.weights + rb * n_groups * kBlockBytes;
-    std::size_t b = 0;
-    for (; b + kTileRows <= batch; b += kTileRows) {
-      output_tile<kTileRows>(Tile{w, n_groups, x + b * x_stride, x_stride, flip}, layer, rb,
-                             acc + b * acc_stride, acc_stride);
-    }
-    const Tile rest{w, n_groups, x + b * x_stride, x_stride, flip};
-    switch (batch - b) {
-      case 3:
-        output_tile<3>(rest, layer, rb, acc + b * acc_stride, acc_stride);
-        break;
-      case 2:
-        output_tile<2>(rest, layer, rb, acc + b * acc_stride, acc_stride);
-        break;
-      case 1:
-        output_tile<1>(rest, layer, rb, acc + b * acc_stride, acc_stride);
-        break;
-      default:
-        break;  // 0: the batch was a multiple of the tile
-    }
-  }
-}
+using NeonDot = neon::Kernel<Dot, kTileRows>;
 
 }  // namespace
 
 // Same packed layout and the same x ^ 0x80 input offset as the baseline kernel, so its prepare
 // (compiled for the baseline, see neon/neon_common.h), bias correction included, is used
 // unchanged.
-const KernelOps kNeonDotKernel{KernelId::kNeonDot, neon::weight_bytes, neon::prepare, hidden_layer,
-                               output_layer};
+const KernelOps kNeonDotKernel{KernelId::kNeonDot, neon::weight_bytes, neon::prepare,
+                               tile_driver::hidden_layer<NeonDot>,
+                               tile_driver::output_layer<NeonDot>};
 
 }  // namespace acas::mlp
