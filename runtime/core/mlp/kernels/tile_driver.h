@@ -12,7 +12,7 @@
 #pragma once
 
 namespace acas::mlp::tile_driver {
-namespace {
+namespace {  // NOLINT(cert-dcl59-cpp): per-TU instantiation is the point (see above)
 
 // Independent accumulator chains of a micro-tile: when the tile alone has too few to cover the
 // multiply-add latency (batch 1, last layer), it splits its group loop S = group_split(chains)

@@ -121,7 +121,7 @@ inline Requant load_requant(const std::int32_t* multiplier, const std::int32_t* 
   const __m256i mult = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(multiplier));
   const __m256i sh = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(shift));
   const __m256i one = _mm256_set1_epi64x(1);
-  Requant q;
+  Requant q{};
   q.mult_even = mult;
   q.mult_odd = _mm256_srli_epi64(mult, 32);
   q.shift_even = _mm256_and_si256(sh, _mm256_set1_epi64x(0xFFFFFFFF));

@@ -91,7 +91,7 @@ inline Requant load_requant(const PreparedLayer& layer, std::size_t rb) {
   const __m512i shift = _mm512_loadu_si512(layer.shift + rb * kRowBlock);
   const __m512i low32 = _mm512_set1_epi64(0xFFFFFFFF);
   const __m512i one = _mm512_set1_epi64(1);
-  Requant q;
+  Requant q{};
   q.mult_even = mult;
   q.mult_odd = _mm512_srli_epi64(mult, 32);
   q.shift_even = _mm512_and_si512(shift, low32);
