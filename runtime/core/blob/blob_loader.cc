@@ -226,6 +226,7 @@ BlobStatus Loader::load(std::span<const std::uint8_t> blob, const TrustedKeys& t
                         std::uint32_t observation_version, const mlp::KernelOps& kernel,
                         std::span<std::byte> arena) {
   state_ = LoaderState::kRejected;
+  engine_ = mlp::Engine();  // a rejected blob leaves no usable engine behind, not even an old one
   engine_status_ = mlp::EngineStatus::kOk;
   BlobInfo info;
   mlp::ModelView model;

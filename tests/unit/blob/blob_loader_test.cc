@@ -117,8 +117,10 @@ TEST_F(BlobLoaderTest, TrailingBytesAreRejected) {
 }
 
 TEST_F(BlobLoaderTest, BlobSignedByAnotherKeyIsUntrusted) {
+  ASSERT_EQ(load(blob_), BlobStatus::kOk);
   EXPECT_EQ(load(make_blob(other_key_)), BlobStatus::kUntrustedKey);
   EXPECT_EQ(loader_.state(), LoaderState::kRejected);
+  EXPECT_FALSE(loader_.engine().initialized()) << "the earlier armed network must not survive";
   trusted_.keys[1] = other_key_.public_key;
   trusted_.count = 2;
   EXPECT_EQ(load(make_blob(other_key_)), BlobStatus::kOk);
