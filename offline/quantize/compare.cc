@@ -5,12 +5,59 @@
 #include <random>
 #include <span>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/core/mlp/engine.h"
 
 namespace acas::offline {
+
+namespace {
+
+const mlp::KernelOps& kernel_or_throw(const char* kernel) {
+  const mlp::KernelOps* ops = nullptr;
+  const mlp::DispatchStatus dispatch = mlp::select_kernel(kernel, mlp::detect_cpu_features(), &ops);
+  if (dispatch != mlp::DispatchStatus::kOk) {
+    throw std::runtime_error(std::string("kernel '") + (kernel ? kernel : "") +
+                             "': " + mlp::to_string(dispatch));
+  }
+  return *ops;
+}
+
+}  // namespace
+
+Eigen::MatrixXf run_int8(const QuantizedModel& quantized, const Eigen::MatrixXf& inputs,
+                         const char* kernel) {
+  if (inputs.rows() != quantized.input_dim()) {
+    throw std::invalid_argument("run_int8: inputs have " + std::to_string(inputs.rows()) +
+                                " rows; the model takes " + std::to_string(quantized.input_dim()));
+  }
+  const mlp::KernelOps& ops = kernel_or_throw(kernel);
+  const mlp::ModelView view = quantized.view();
+  std::vector<std::byte> arena(mlp::arena_bytes_needed(view, ops));
+  mlp::Engine engine;
+  const mlp::EngineStatus init = engine.init(view, ops, arena);
+  if (init != mlp::EngineStatus::kOk) {
+    throw std::runtime_error(std::string("the runtime engine refuses the model: ") +
+                             mlp::to_string(init));
+  }
+  const Eigen::Index out = quantized.output_dim();
+  Eigen::MatrixXf q(out, inputs.cols());
+  // Columns are contiguous samples, i.e. the engine's rows.
+  for (Eigen::Index b = 0; b < inputs.cols(); b += static_cast<Eigen::Index>(config::kMaxBatch)) {
+    const Eigen::Index batch = std::min<Eigen::Index>(config::kMaxBatch, inputs.cols() - b);
+    const mlp::EngineStatus status =
+        engine.infer(std::span<const float>(inputs.col(b).data(),
+                                            static_cast<std::size_t>(batch * inputs.rows())),
+                     static_cast<std::size_t>(batch),
+                     std::span<float>(q.col(b).data(), static_cast<std::size_t>(batch * out)));
+    if (status != mlp::EngineStatus::kOk) {
+      throw std::runtime_error(std::string("engine inference failed: ") + mlp::to_string(status));
+    }
+  }
+  return q;
+}
 
 QuantizationReport compare(const FloatMlp& model, const QuantizedModel& quantized,
                            const Eigen::MatrixXf& inputs, const char* kernel) {
@@ -20,43 +67,17 @@ QuantizationReport compare(const FloatMlp& model, const QuantizedModel& quantize
         "compare: the float model, the quantized model and the inputs "
         "disagree on the input or output width");
   }
-  const mlp::KernelOps* ops = nullptr;
-  const mlp::DispatchStatus dispatch = mlp::select_kernel(kernel, mlp::detect_cpu_features(), &ops);
-  if (dispatch != mlp::DispatchStatus::kOk) {
-    throw std::runtime_error(std::string("compare: kernel '") + (kernel ? kernel : "") +
-                             "': " + mlp::to_string(dispatch));
-  }
-  const mlp::ModelView view = quantized.view();
-  std::vector<std::byte> arena(mlp::arena_bytes_needed(view, *ops));
-  mlp::Engine engine;
-  const mlp::EngineStatus init = engine.init(view, *ops, arena);
-  if (init != mlp::EngineStatus::kOk) {
-    throw std::runtime_error(std::string("compare: the runtime engine refuses the model: ") +
-                             mlp::to_string(init));
-  }
-
   QuantizationReport report;
-  report.kernel = mlp::to_string(ops->id);
+  report.kernel = mlp::to_string(kernel_or_throw(kernel).id);
   report.samples = static_cast<std::size_t>(inputs.cols());
   const Eigen::Index out = model.output_dim();
-  const Eigen::Index chunk = 4096;  // float side in chunks: bounded memory for large sets
-  Eigen::MatrixXf q_int8(out, std::min<Eigen::Index>(chunk, inputs.cols()));
+  const Eigen::Index chunk = 4096;  // in chunks: bounded memory for large sets
   double error_sum = 0.0;
   for (Eigen::Index start = 0; start < inputs.cols(); start += chunk) {
     const Eigen::Index n = std::min(chunk, inputs.cols() - start);
-    const Eigen::MatrixXf x = inputs.middleCols(start, n);  // columns = engine rows, contiguous
+    const Eigen::MatrixXf x = inputs.middleCols(start, n);
     const Eigen::MatrixXf q_float = model.forward(x);
-    for (Eigen::Index b = 0; b < n; b += static_cast<Eigen::Index>(config::kMaxBatch)) {
-      const Eigen::Index batch = std::min<Eigen::Index>(config::kMaxBatch, n - b);
-      const mlp::EngineStatus status = engine.infer(
-          std::span<const float>(x.col(b).data(), static_cast<std::size_t>(batch * x.rows())),
-          static_cast<std::size_t>(batch),
-          std::span<float>(q_int8.col(b).data(), static_cast<std::size_t>(batch * out)));
-      if (status != mlp::EngineStatus::kOk) {
-        throw std::runtime_error(std::string("compare: engine inference failed: ") +
-                                 mlp::to_string(status));
-      }
-    }
+    const Eigen::MatrixXf q_int8 = run_int8(quantized, x, kernel);
     for (Eigen::Index s = 0; s < n; ++s) {
       const Eigen::VectorXf diff = (q_int8.col(s) - q_float.col(s)).cwiseAbs();
       const double worst = diff.maxCoeff();

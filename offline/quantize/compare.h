@@ -28,6 +28,12 @@ struct QuantizationReport {
 QuantizationReport compare(const FloatMlp& model, const QuantizedModel& quantized,
                            const Eigen::MatrixXf& inputs, const char* kernel = nullptr);
 
+// The int8 model's outputs for inputs (input_dim() x samples, physical units) as the flight code
+// computes them: through the runtime engine on `kernel` (null or empty: this CPU's best).
+// Returns output_dim() x samples. Throws std::runtime_error if the kernel or engine refuses.
+Eigen::MatrixXf run_int8(const QuantizedModel& quantized, const Eigen::MatrixXf& inputs,
+                         const char* kernel = nullptr);
+
 // count uniform random inputs, each input i in [lo[i], hi[i]] of the normalisation; the same seed
 // gives the same matrix (std::mt19937_64, one column after the other).
 Eigen::MatrixXf random_inputs(const InputNormalization& normalization, std::size_t count,

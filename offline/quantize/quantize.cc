@@ -393,30 +393,6 @@ QuantizedModel quantize_fixed(const FloatMlp& model, const Eigen::MatrixXf& cali
   return quantize_once(model, calibration, options, diagnostics);
 }
 
-// The runtime's outputs for inputs (physical units), by the same integer arithmetic as the
-// reference kernel (exact in double: |acc| < 2^26), independent of which kernel this CPU has.
-Eigen::MatrixXf simulate(const QuantizedModel& q, const Eigen::MatrixXf& inputs) {
-  Eigen::MatrixXd x = quantized_inputs(q, inputs);
-  for (std::size_t l = 0; l < q.layers.size(); ++l) {
-    const QuantizedLayer& ql = q.layers[l];
-    Eigen::MatrixXd acc = quantized_weights(ql) * x;
-    acc.colwise() += Eigen::Map<const Eigen::VectorXi>(ql.bias.data(), ql.outputs).cast<double>();
-    if (l + 1 < q.layers.size()) {
-      x = requantize(acc, ql);
-      continue;
-    }
-    Eigen::MatrixXf out(acc.rows(), acc.cols());
-    for (Eigen::Index s = 0; s < acc.cols(); ++s) {
-      for (Eigen::Index o = 0; o < acc.rows(); ++o) {
-        const auto k = static_cast<std::size_t>(o);
-        out(o, s) = static_cast<float>(acc(o, s)) * ql.out_scale[k] + ql.out_offset[k];
-      }
-    }
-    return out;
-  }
-  return {};
-}
-
 // QuantizeOptions::search. The agreement of the int8 advisory with the float one is very
 // sensitive to the settings on ACAS Xu (most uniform inputs are near-ties between two
 // advisories; 3_3 ranges from 58 % to 98 % over reasonable settings) and the best setting differs
@@ -449,7 +425,8 @@ QuantizedModel quantize_searched(const FloatMlp& model, const Eigen::MatrixXf& c
         QuantizeDiagnostics d;
         QuantizedModel q = quantize_fixed(model, calibration, c, &d);
         ++candidates;
-        const Eigen::MatrixXf out = simulate(q, validation);
+        // Scored as it flies: through the runtime engine (every kernel gives the same bits).
+        const Eigen::MatrixXf out = run_int8(q, validation);
         std::size_t agree = 0;
         for (Eigen::Index s = 0; s < out.cols(); ++s) {
           agree += model.select(out.col(s)) == expected[static_cast<std::size_t>(s)] ? 1 : 0;

@@ -1,9 +1,8 @@
 // Post-training int8 quantization of a FloatMlp into the runtime's fixed-point format.
 //
-// - Weights: symmetric, per output channel: s_w[o] = max_i |W[o,i]| / 127, w_q = round(W / s_w)
-//   in [-127, 127] (never -128).
-// - Input: one scale (the runtime's input_scale), max |normalised input| / 127 on the calibration
-//   set.
+// - Input: one scale (the runtime's input_scale); with recenter_inputs each input's [lo, hi] is
+//   normalised onto [-1, 1] (folded exactly into the first layer) and the scale is 1 / 127,
+//   otherwise it is max |normalised input| / 127 on the calibration set.
 // - Hidden activations: a step per channel s_out[o], from the post-ReLU calibration activations
 //   (ActivationCalibration, channel_equalization); the runtime realises it through the
 //   per-channel multiplier, and the next layer folds each input's step into its weights.
