@@ -172,6 +172,20 @@ INSTANTIATE_TEST_SUITE_P(Kernels, KernelExactness, ::testing::ValuesIn(optimized
                          kernel_name);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(KernelExactness);
 
+// config::kArenaBytes is the arena the flight binary reserves: the largest network within the
+// capacities must fit it on every kernel's layout.
+TEST(KernelArena, LargestNetworkFitsTheConfiguredArena) {
+  std::vector<std::uint16_t> dims(config::kMaxLayers + 1, config::kMaxWidth);
+  const auto model = random_network(dims, 7);
+  const ModelView view = model.view();
+  for (std::size_t k = 0; k < kKernelCount; ++k) {
+    const KernelOps* ops = kernel_ops(static_cast<KernelId>(k));
+    if (ops != nullptr) {
+      EXPECT_LE(arena_bytes_needed(view, *ops), config::kArenaBytes) << to_string(ops->id);
+    }
+  }
+}
+
 TEST(KernelDispatch, ReferenceIsAlwaysAvailableAndForcible) {
   const KernelOps* ops = nullptr;
   ASSERT_EQ(select_kernel("reference", detect_cpu_features(), &ops), DispatchStatus::kOk);
