@@ -5,6 +5,7 @@ acas_project_target(acas_test_support)
 
 add_subdirectory(unit)
 add_subdirectory(integration)
+add_subdirectory(fuzz)
 
 # Formatting and clang-tidy on the flight code, in the host build that has the compilation
 # database for them.

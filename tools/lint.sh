@@ -15,16 +15,7 @@ present=()
 while read -r f; do
   grep -q "\"file\": \"$PWD/$f\"" "${build}/compile_commands.json" && present+=("$f")
 done < <(git ls-files 'runtime/*.cc')
-# clang ignores `#pragma GCC target`, which the x86 kernels use to confine their instruction set to
-# their SIMD code; it is told the instruction set on the command line instead.
-isa_flags() {
-  case "$1" in
-    */avx2/*) echo "--extra-arg=-mavx2" ;;
-    */avx512vnni/*) echo "--extra-arg=-mavx512f --extra-arg=-mavx512bw --extra-arg=-mavx512vl --extra-arg=-mavx512vnni" ;;
-  esac
-}
 for f in "${present[@]}"; do
-  # shellcheck disable=SC2046
-  clang-tidy -p "${build}" --quiet $(isa_flags "$f") "$f" 2>/dev/null
+  clang-tidy -p "${build}" --quiet "$f" 2>/dev/null
 done
 echo "lint: clean (${#sources[@]} files formatted, ${#present[@]} runtime files tidy)"

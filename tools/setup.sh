@@ -14,6 +14,7 @@ fi
 host_packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   clang-format clang-tidy
+  clang-14 libclang-rt-14-dev  # the fuzz preset: clang++ with libFuzzer and the sanitizer runtimes
   libeigen3-dev libsodium-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   g++-aarch64-linux-gnu qemu-user-static

@@ -15,7 +15,6 @@
 namespace acas::offline {
 namespace {
 
-constexpr std::size_t kFixedHeaderBytes = 20;  // magic, version, observation, rule, reserved, L
 constexpr std::size_t kCrcBytes = 4;
 constexpr const char* kWhatToDo =
     " The file is damaged or was not written by this toolchain: re-create it (acas import-nnet, "

@@ -46,8 +46,14 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
 }  // namespace acas::mlp
 
 // --- AVX2 code: no #include below this line but the shared driver's -----------------------------
+// clang has no push_options/target pragmas (the fuzz preset builds with it): the same region
+// gets the same target through an attribute applied to every function declared in it.
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#endif
 
 // Templates in an unnamed namespace only (see the header): instantiated here, for AVX2.
 #include "runtime/core/mlp/kernels/tile_driver.h"
@@ -279,7 +285,11 @@ struct Avx2 {
   }
 };
 
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 // --- end of AVX2 code ----------------------------------------------------------------------------
 
 }  // namespace

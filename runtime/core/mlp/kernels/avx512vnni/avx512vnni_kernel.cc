@@ -14,7 +14,9 @@
 // GCC 13): their _mm512_undefined_* helpers self-initialise on purpose. Silenced for them only.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#if !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC only
+#endif
 #include <immintrin.h>
 #pragma GCC diagnostic pop
 
@@ -54,8 +56,15 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
 }  // namespace acas::mlp
 
 // --- AVX-512 code: no #include below this line but the shared driver's --------------------------
+// clang has no push_options/target pragmas (the fuzz preset builds with it): the same region
+// gets the same target through an attribute applied to every function declared in it.
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx512f,avx512bw,avx512vl,avx512vnni"))), \
+                             apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512bw,avx512vl,avx512vnni")
+#endif
 
 // Templates in an unnamed namespace only (see the header): instantiated here, for AVX-512.
 #include "runtime/core/mlp/kernels/tile_driver.h"
@@ -240,7 +249,11 @@ struct Avx512Vnni {
   }
 };
 
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 // --- end of AVX-512 code -------------------------------------------------------------------------
 
 }  // namespace
