@@ -190,26 +190,21 @@ void Tiles<kSigned>::tile(const PreparedLayer& layer, std::size_t rb, const std:
   for (int r = 0; r < RB; ++r) {
     const std::size_t row = (rb + r) * kRowBlock;
     const __m512i bias = _mm512_loadu_si512(layer.bias + row);
+    Requant q{};
     if constexpr (sizeof(Out) == 1) {
-      const Requant q = load_requant(layer, rb + r);
+      q = load_requant(layer, rb + r);
+    }
 #pragma GCC unroll 8
-      for (int b = 0; b < NB; ++b) {
-        __m512i sum = bias;
+    for (int b = 0; b < NB; ++b) {
+      __m512i sum = bias;
 #pragma GCC unroll 4
-        for (int s = 0; s < S; ++s) {
-          sum = _mm512_add_epi32(sum, acc[s][r][b]);
-        }
+      for (int s = 0; s < S; ++s) {
+        sum = _mm512_add_epi32(sum, acc[s][r][b]);
+      }
+      if constexpr (sizeof(Out) == 1) {  // hidden layer: uint8 activations
         _mm_storeu_si128(reinterpret_cast<__m128i*>(out + b * out_stride + row),
                          requantize16(sum, q));
-      }
-    } else {
-#pragma GCC unroll 8
-      for (int b = 0; b < NB; ++b) {
-        __m512i sum = bias;
-#pragma GCC unroll 4
-        for (int s = 0; s < S; ++s) {
-          sum = _mm512_add_epi32(sum, acc[s][r][b]);
-        }
+      } else {  // output layer: the int32 accumulators
         _mm512_storeu_si512(out + b * out_stride + row, sum);
       }
     }
