@@ -37,3 +37,14 @@ add_library(acas_blob STATIC
 target_include_directories(acas_blob PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(acas_blob PUBLIC acas_mlp acas_sodium)
 acas_runtime_target(acas_blob)
+
+# --- advisory: the nine actions and the state the advisory logic carries between cycles ----------
+add_library(acas_advisory STATIC core/advisory/advisory_state.cc)
+target_include_directories(acas_advisory PUBLIC ${PROJECT_SOURCE_DIR})
+acas_runtime_target(acas_advisory)
+
+# --- obs: the 25-feature observation of one intruder (schemas/observation.md) --------------------
+add_library(acas_obs STATIC core/obs/observation.cc)
+target_include_directories(acas_obs PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(acas_obs PUBLIC acas_advisory)
+acas_runtime_target(acas_obs)

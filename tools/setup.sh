@@ -18,7 +18,14 @@ host_packages=(
   libeigen3-dev libsodium-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   g++-aarch64-linux-gnu qemu-user-static
+  libcairo2-dev  # acas plot: PNG and SVG
 )
+# `tools/setup.sh --bench` adds what the comparison benchmarks run against (tools/bench): Debian's
+# PyTorch, with the threaded OpenBLAS it needs to be measured fairly (without it, the reference
+# BLAS makes it about ten times slower).
+if [ "${1:-}" = "--bench" ]; then
+  host_packages+=(python3-torch libopenblas0-pthread)
+fi
 # The flight computer is aarch64: its binaries link libsodium statically from Debian's arm64 build.
 arm64_packages=(libsodium-dev:arm64)
 

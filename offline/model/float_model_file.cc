@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "offline/common/atomic_file.h"
+#include "offline/common/byte_io.h"
 #include "runtime/core/blob/crc32c.h"
 
 namespace acas::offline {
@@ -20,81 +21,14 @@ constexpr const char* kWhatToDo =
     " The file is damaged or was not written by this toolchain: re-create it (acas import-nnet, "
     "or save the trained model again).";
 
-class Writer {
- public:
-  void bytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const std::byte*>(data);
-    out_.insert(out_.end(), p, p + n);
+// Eigen vectors of n finite floats.
+Eigen::VectorXf read_vector(ByteReader& r, Eigen::Index n, const std::string& what) {
+  Eigen::VectorXf v(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    v[i] = r.f32(what + " [" + std::to_string(i) + "]");
   }
-  void u8(std::uint8_t v) { out_.push_back(std::byte{v}); }
-  void u16(std::uint16_t v) {
-    u8(static_cast<std::uint8_t>(v));
-    u8(static_cast<std::uint8_t>(v >> 8));
-  }
-  void u32(std::uint32_t v) {
-    u16(static_cast<std::uint16_t>(v));
-    u16(static_cast<std::uint16_t>(v >> 16));
-  }
-  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
-  void floats(const float* v, Eigen::Index n) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      f32(v[i]);
-    }
-  }
-  std::vector<std::byte>& data() { return out_; }
-
- private:
-  std::vector<std::byte> out_;
-};
-
-class Reader {
- public:
-  Reader(std::span<const std::byte> bytes, const std::string& source)
-      : bytes_(bytes), source_(source) {}
-
-  [[noreturn]] void fail(const std::string& what, std::size_t offset) const {
-    throw std::runtime_error("float model '" + source_ + "': " + what + " (at byte offset " +
-                             std::to_string(offset) + ")." + kWhatToDo);
-  }
-  std::size_t offset() const { return offset_; }
-  std::uint8_t u8() {
-    need(1);
-    return std::to_integer<std::uint8_t>(bytes_[offset_++]);
-  }
-  std::uint16_t u16() {
-    const std::uint16_t lo = u8();
-    return static_cast<std::uint16_t>(lo | (std::uint16_t{u8()} << 8));
-  }
-  std::uint32_t u32() {
-    const std::uint32_t lo = u16();
-    return lo | (std::uint32_t{u16()} << 16);
-  }
-  float f32(const std::string& what) {
-    const std::size_t at = offset_;
-    const float v = std::bit_cast<float>(u32());
-    if (!std::isfinite(v)) {
-      fail(what + " is not a finite number", at);
-    }
-    return v;
-  }
-  Eigen::VectorXf vector(Eigen::Index n, const std::string& what) {
-    Eigen::VectorXf v(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      v[i] = f32(what + " [" + std::to_string(i) + "]");
-    }
-    return v;
-  }
-
- private:
-  void need(std::size_t n) const {
-    if (bytes_.size() - offset_ < n) {
-      fail("file is truncated: it ends after " + std::to_string(bytes_.size()) + " bytes", offset_);
-    }
-  }
-  std::span<const std::byte> bytes_;
-  const std::string& source_;
-  std::size_t offset_ = 0;
-};
+  return v;
+}
 
 }  // namespace
 
@@ -103,7 +37,7 @@ std::uint32_t crc32c(std::span<const std::byte> bytes) {
 }
 std::vector<std::byte> serialize_float_model(const FloatMlp& model) {
   model.validate();
-  Writer w;
+  ByteWriter w;
   w.bytes(kFloatModelMagic, sizeof kFloatModelMagic);
   w.u16(kFloatModelFormatVersion);
   w.u16(model.observation_version());
@@ -118,23 +52,23 @@ std::vector<std::byte> serialize_float_model(const FloatMlp& model) {
   }
   const InputNormalization& in = model.input();
   for (const Eigen::VectorXf* v : {&in.lo, &in.hi, &in.mean, &in.range}) {
-    w.floats(v->data(), v->size());
+    w.floats(v->data(), static_cast<std::size_t>(v->size()));
   }
-  w.floats(model.output().scale.data(), model.output().scale.size());
-  w.floats(model.output().offset.data(), model.output().offset.size());
+  w.floats(model.output().scale.data(), static_cast<std::size_t>(model.output().scale.size()));
+  w.floats(model.output().offset.data(), static_cast<std::size_t>(model.output().offset.size()));
   for (const DenseLayer& layer : model.layers()) {
     // Row-major on disk: row o holds the weights of output o.
     const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows =
         layer.weights;
-    w.floats(rows.data(), rows.size());
-    w.floats(layer.bias.data(), layer.bias.size());
+    w.floats(rows.data(), static_cast<std::size_t>(rows.size()));
+    w.floats(layer.bias.data(), static_cast<std::size_t>(layer.bias.size()));
   }
   w.u32(crc32c(w.data()));
   return std::move(w.data());
 }
 
 FloatMlp deserialize_float_model(std::span<const std::byte> bytes, const std::string& source) {
-  Reader r(bytes, source);
+  ByteReader r(bytes, "float model '" + source + "'", kWhatToDo);
   if (bytes.size() < sizeof kFloatModelMagic ||
       std::memcmp(bytes.data(), kFloatModelMagic, sizeof kFloatModelMagic) != 0) {
     r.fail("not a float model file: it does not start with the magic \"ACASFMLP\"", 0);
@@ -204,24 +138,24 @@ FloatMlp deserialize_float_model(std::span<const std::byte> bytes, const std::st
   const Eigen::Index in = dims.front();
   const Eigen::Index out = dims.back();
   InputNormalization norm;
-  norm.lo = r.vector(in, "input lo");
-  norm.hi = r.vector(in, "input hi");
-  norm.mean = r.vector(in, "input mean");
-  norm.range = r.vector(in, "input range");
+  norm.lo = read_vector(r, in, "input lo");
+  norm.hi = read_vector(r, in, "input hi");
+  norm.mean = read_vector(r, in, "input mean");
+  norm.range = read_vector(r, in, "input range");
   OutputAffine affine;
-  affine.scale = r.vector(out, "output scale");
-  affine.offset = r.vector(out, "output offset");
+  affine.scale = read_vector(r, out, "output scale");
+  affine.offset = read_vector(r, out, "output offset");
   std::vector<DenseLayer> layers;
   for (std::uint32_t l = 0; l < num_layers; ++l) {
     const Eigen::Index rows = dims[l + 1];
     const Eigen::Index cols = dims[l];
     const std::string name = "layer " + std::to_string(l);
-    const Eigen::VectorXf flat = r.vector(rows * cols, name + " weight");
+    const Eigen::VectorXf flat = read_vector(r, rows * cols, name + " weight");
     DenseLayer layer;
     layer.weights =
         Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
             flat.data(), rows, cols);
-    layer.bias = r.vector(rows, name + " bias");
+    layer.bias = read_vector(r, rows, name + " bias");
     layers.push_back(std::move(layer));
   }
   const std::size_t body_end = r.offset();

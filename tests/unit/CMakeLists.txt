@@ -1,5 +1,7 @@
 add_subdirectory(mlp)
 add_subdirectory(blob)
+add_subdirectory(advisory)
 if(ACAS_BUILD_OFFLINE)
   add_subdirectory(offline)
+  add_subdirectory(sim)
 endif()
