@@ -1,0 +1,191 @@
+#include "offline/eval/evaluate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "offline/common/parallel.h"
+#include "runtime/core/obs/observation.h"
+
+namespace acas::offline {
+
+namespace {
+
+constexpr std::size_t kFeatures = obs::kFeatureCount;
+
+// Flies encounters [begin, end) in lockstep: one batched decision per second for all that are
+// still in the air.
+void fly_chunk(const std::vector<Encounter>& encounters, std::size_t begin, std::size_t end,
+               Policy& policy, const FlyOptions& options, std::vector<EncounterOutcome>& out) {
+  const std::size_t n = end - begin;
+  std::vector<EncounterRun> runs;
+  runs.reserve(n);
+  for (std::size_t i = begin; i < end; ++i) {
+    runs.emplace_back(encounters[i], options.dynamics, options.nmac);
+  }
+  std::vector<float> observations(n * kFeatures);
+  std::vector<std::uint8_t> actions(n);
+  std::vector<std::size_t> active;
+  active.reserve(n);
+  for (;;) {
+    active.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!runs[k].done()) {
+        runs[k].observe(std::span(observations).subspan(active.size() * kFeatures, kFeatures));
+        active.push_back(k);
+      }
+    }
+    if (active.empty()) {
+      break;
+    }
+    policy.decide(std::span(observations).first(active.size() * kFeatures), active.size(), actions,
+                  {});
+    for (std::size_t j = 0; j < active.size(); ++j) {
+      EncounterRun& run = runs[active[j]];
+      EncounterOutcome& o = out[begin + active[j]];
+      const std::uint32_t t = run.state().time_s;
+      const StepResult r = run.step(actions[j]);
+      if (r.events.alert) {
+        o.first_alert_s = o.first_alert_s < 0 ? static_cast<std::int32_t>(t) : o.first_alert_s;
+        ++o.alert_seconds;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const RunState& s = runs[k].state();
+    EncounterOutcome& o = out[begin + k];
+    o.nmac = s.nmac;
+    o.alert = s.alerted;
+    o.reversal = s.reversed;
+    o.seconds_flown = s.time_s;
+    o.min_horizontal_ft = s.min_horizontal_ft;
+    o.vertical_at_min_horizontal_ft = s.min_vertical_at_min_horizontal_ft;
+  }
+}
+
+}  // namespace
+
+std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encounters,
+                                             const PolicyFactory& policy,
+                                             const FlyOptions& options) {
+  std::vector<EncounterOutcome> out(encounters.size());
+  const std::size_t chunk = policy()->max_batch();
+  const std::size_t chunks = (encounters.size() + chunk - 1) / chunk;
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> finished{0};
+  std::mutex progress_mutex;
+  const unsigned threads = options.threads == 0 ? default_threads() : options.threads;
+  parallel_for(threads, threads, [&](std::size_t, std::size_t, unsigned worker) {
+    const std::unique_ptr<Policy> p = policy();
+    for (std::size_t c = next++; c < chunks; c = next++) {
+      const std::size_t begin = c * chunk;
+      const std::size_t end = std::min(begin + chunk, encounters.size());
+      fly_chunk(encounters, begin, end, *p, options, out);
+      const std::size_t done = finished += end - begin;
+      if (options.progress && worker == 0) {
+        const std::lock_guard lock(progress_mutex);
+        options.progress(done);
+      }
+    }
+  });
+  return out;
+}
+
+Proportion wilson(std::size_t count, std::size_t total) {
+  Proportion p;
+  p.count = count;
+  if (total == 0) {
+    return p;
+  }
+  constexpr double z = 1.959963984540054;
+  const double n = static_cast<double>(total);
+  const double phat = static_cast<double>(count) / n;
+  const double denom = 1.0 + z * z / n;
+  const double center = (phat + z * z / (2.0 * n)) / denom;
+  const double half = z * std::sqrt(phat * (1.0 - phat) / n + z * z / (4.0 * n * n)) / denom;
+  p.value = phat;
+  p.lo = std::max(0.0, center - half);
+  p.hi = std::min(1.0, center + half);
+  return p;
+}
+
+Metrics summarize(const std::vector<Encounter>& encounters,
+                  const std::vector<EncounterOutcome>& outcomes) {
+  if (encounters.size() != outcomes.size()) {
+    throw std::invalid_argument("summarize: encounters and outcomes differ in number");
+  }
+  Metrics m;
+  m.encounters = outcomes.size();
+  std::array<std::size_t, 3> counts{};
+  std::array<double, 3> weighted{};
+  double weight_sum = 0.0;
+  double alert_seconds = 0.0;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const EncounterOutcome& o = outcomes[i];
+    const double w = encounters[i].weight;
+    const std::array<bool, 3> flags = {o.nmac, o.alert, o.reversal};
+    for (std::size_t k = 0; k < 3; ++k) {
+      counts[k] += flags[k] ? 1 : 0;
+      weighted[k] += flags[k] ? w : 0.0;
+    }
+    weight_sum += w;
+    alert_seconds += o.alert_seconds;
+  }
+  for (std::size_t k = 0; k < 3; ++k) {
+    m.p[k] = wilson(counts[k], m.encounters);
+    m.weighted[k] = weight_sum > 0.0 ? weighted[k] / weight_sum : 0.0;
+  }
+  m.mean_alert_seconds = m.encounters > 0 ? alert_seconds / static_cast<double>(m.encounters) : 0;
+  return m;
+}
+
+void validate(const ScoreConfig& config) {
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!(config.targets[k] > 0.0) || !std::isfinite(config.targets[k])) {
+      throw std::invalid_argument(std::string("score target of ") + kMetricNames[k] +
+                                  " must be positive");
+    }
+    if (!(config.weights[k] >= 0.0) || !std::isfinite(config.weights[k])) {
+      throw std::invalid_argument(std::string("score weight of ") + kMetricNames[k] +
+                                  " must be >= 0");
+    }
+  }
+}
+
+Score score(const Metrics& metrics, const ScoreConfig& config) {
+  validate(config);
+  Score s;
+  for (std::size_t k = 0; k < 3; ++k) {
+    s.ratio[k] = metrics.p[k].value / config.targets[k];
+    s.s[k] = s.ratio[k] * s.ratio[k] / 2.0 - 0.5;
+    s.value += config.weights[k] * s.s[k];
+  }
+  return s;
+}
+
+nlohmann::json to_json(const Metrics& m) {
+  nlohmann::json j = {{"encounters", m.encounters}, {"mean_alert_seconds", m.mean_alert_seconds}};
+  for (std::size_t k = 0; k < 3; ++k) {
+    j[kMetricNames[k]] = {{"value", m.p[k].value},
+                          {"count", m.p[k].count},
+                          {"ci95", {m.p[k].lo, m.p[k].hi}},
+                          {"reweighted", m.weighted[k]}};
+  }
+  return j;
+}
+
+nlohmann::json to_json(const Score& s, const ScoreConfig& config) {
+  nlohmann::json j = {{"value", s.value}};
+  for (std::size_t k = 0; k < 3; ++k) {
+    j["terms"][kMetricNames[k]] = {{"target", config.targets[k]},
+                                   {"weight", config.weights[k]},
+                                   {"ratio", s.ratio[k]},
+                                   {"s", s.s[k]}};
+  }
+  return j;
+}
+
+}  // namespace acas::offline

@@ -1,0 +1,83 @@
+// Closed-loop evaluation of a policy on an encounter set: every encounter flown through the
+// flight code's observation and advisory state, batched across encounters, on several threads;
+// then the DESIGN.md metrics with 95 % confidence intervals and the paper's score.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "offline/eval/policy.h"
+#include "offline/sim/closed_loop.h"
+#include "offline/sim/encounter.h"
+
+namespace acas::offline {
+
+struct EncounterOutcome {
+  bool nmac = false;
+  bool alert = false;
+  bool reversal = false;
+  std::uint32_t seconds_flown = 0;
+  std::int32_t first_alert_s = -1;  // -1: never alerted
+  std::uint32_t alert_seconds = 0;  // cycles with an alert
+  double min_horizontal_ft = 0.0;
+  double vertical_at_min_horizontal_ft = 0.0;
+};
+
+struct FlyOptions {
+  DynamicsConfig dynamics;
+  NmacConfig nmac;
+  unsigned threads = 0;  // 0: all hardware threads
+  // Called now and then from one thread with the number of encounters finished.
+  std::function<void(std::size_t)> progress;
+};
+
+// Outcomes in the order of `encounters`. The same for any thread count: encounters are flown in
+// fixed chunks (of the policy's max batch), and each chunk's decisions depend only on it.
+std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encounters,
+                                             const PolicyFactory& policy,
+                                             const FlyOptions& options);
+
+// A share with its 95 % Wilson score interval.
+struct Proportion {
+  std::size_t count = 0;
+  double value = 0.0;
+  double lo = 0.0;
+  double hi = 0.0;
+};
+Proportion wilson(std::size_t count, std::size_t total);
+
+enum MetricIndex : std::uint8_t { kNmac = 0, kAlert = 1, kReversal = 2 };
+inline constexpr std::array<const char*, 3> kMetricNames = {"p_nmac", "p_alert", "p_reversal"};
+
+struct Metrics {
+  std::size_t encounters = 0;
+  std::array<Proportion, 3> p;  // on the set as it is (stratified sets: stratified)
+  // Re-weighted by each encounter's likelihood weight to its generator's own distribution.
+  std::array<double, 3> weighted{};
+  double mean_alert_seconds = 0.0;
+};
+Metrics summarize(const std::vector<Encounter>& encounters,
+                  const std::vector<EncounterOutcome>& outcomes);
+
+// DESIGN.md "Score": R = M / M_target, S = R^2 / 2 - 1/2, V = sum of W * S; lower is better.
+struct ScoreConfig {
+  std::array<double, 3> targets = {9.8268e-4, 0.1946, 0.00290};
+  std::array<double, 3> weights = {0.05, 0.80, 0.15};
+};
+void validate(const ScoreConfig& config);  // throws std::invalid_argument
+
+struct Score {
+  std::array<double, 3> ratio{};
+  std::array<double, 3> s{};
+  double value = 0.0;
+};
+Score score(const Metrics& metrics, const ScoreConfig& config);
+
+nlohmann::json to_json(const Metrics& metrics);
+nlohmann::json to_json(const Score& score, const ScoreConfig& config);
+
+}  // namespace acas::offline

@@ -1,0 +1,171 @@
+#include "offline/eval/policy.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "runtime/core/advisory/actions.h"
+#include "runtime/core/blob/blob_loader.h"
+#include "runtime/core/config/capacities.h"
+#include "runtime/core/obs/observation.h"
+
+namespace acas::offline {
+
+namespace {
+
+constexpr std::size_t kActions = advisory::kActionCount;
+
+class Unequipped final : public Policy {
+ public:
+  void decide(std::span<const float>, std::size_t batch, std::span<std::uint8_t> actions,
+              std::span<float> q) override {
+    std::fill_n(actions.begin(), batch, advisory::kClearOfConflict);
+    std::fill(q.begin(), q.end(), 0.0F);
+  }
+  std::size_t max_batch() const override { return config::kMaxBatch; }
+  std::string describe() const override { return "unequipped (always COC)"; }
+};
+
+class FloatPolicy final : public Policy {
+ public:
+  explicit FloatPolicy(const FloatMlp& model) : model_(&model) {}
+  void decide(std::span<const float> observations, std::size_t batch,
+              std::span<std::uint8_t> actions, std::span<float> q) override {
+    const auto n = static_cast<Eigen::Index>(batch);
+    const Eigen::Map<const Eigen::MatrixXf> x(observations.data(),
+                                              static_cast<Eigen::Index>(obs::kFeatureCount), n);
+    const Eigen::MatrixXf out = model_->forward(x);
+    for (Eigen::Index b = 0; b < n; ++b) {
+      actions[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(model_->select(out.col(b)));
+    }
+    if (!q.empty()) {
+      std::copy_n(out.data(), batch * kActions, q.begin());
+    }
+  }
+  std::size_t max_batch() const override { return 1024; }
+  std::string describe() const override { return "float (Eigen)"; }
+
+ private:
+  const FloatMlp* model_;
+};
+
+// Shared by the quantized-model and blob policies: the engine as it flies, batched.
+class EnginePolicy : public Policy {
+ public:
+  void decide(std::span<const float> observations, std::size_t batch,
+              std::span<std::uint8_t> actions, std::span<float> q) override {
+    const std::span<float> out(q_.data(), batch * kActions);
+    const mlp::EngineStatus status =
+        engine().infer(observations.first(batch * obs::kFeatureCount), batch, out);
+    if (status != mlp::EngineStatus::kOk) {
+      throw std::runtime_error(std::string("int8 inference failed: ") + mlp::to_string(status));
+    }
+    for (std::size_t b = 0; b < batch; ++b) {
+      actions[b] = static_cast<std::uint8_t>(
+          mlp::select_output(out.subspan(b * kActions, kActions), engine().rule()));
+    }
+    if (!q.empty()) {
+      std::copy(out.begin(), out.end(), q.begin());
+    }
+  }
+  std::size_t max_batch() const override { return config::kMaxBatch; }
+
+ protected:
+  virtual mlp::Engine& engine() = 0;
+  std::vector<std::byte> arena_;
+
+ private:
+  std::array<float, config::kMaxBatch * kActions> q_{};
+};
+
+class Int8Policy final : public EnginePolicy {
+ public:
+  Int8Policy(const QuantizedModel& model, const mlp::KernelOps& kernel) : kernel_(&kernel) {
+    const mlp::ModelView view = model.view();
+    arena_.resize(mlp::arena_bytes_needed(view, kernel));
+    const mlp::EngineStatus status = engine_.init(view, kernel, arena_);
+    if (status != mlp::EngineStatus::kOk) {
+      throw std::runtime_error(std::string("the runtime engine refuses the model: ") +
+                               mlp::to_string(status));
+    }
+  }
+  std::string describe() const override {
+    return std::string("int8 (runtime engine, kernel ") + mlp::to_string(kernel_->id) + ")";
+  }
+
+ private:
+  mlp::Engine& engine() override { return engine_; }
+  mlp::Engine engine_;
+  const mlp::KernelOps* kernel_;
+};
+
+class BlobPolicy final : public EnginePolicy {
+ public:
+  BlobPolicy(const std::vector<std::uint8_t>& blob, const blob::PublicKey& key,
+             const mlp::KernelOps& kernel)
+      : loader_(std::make_unique<blob::Loader>()), kernel_(&kernel) {
+    blob::TrustedKeys trusted;
+    trusted.keys[0] = key;
+    trusted.count = 1;
+    arena_.resize(config::kArenaBytes);
+    const blob::BlobStatus status =
+        loader_->load(blob, trusted, obs::kObservationVersion, kernel, arena_);
+    if (status != blob::BlobStatus::kOk) {
+      std::string reason = blob::to_string(status);
+      if (status == blob::BlobStatus::kModelInvalid) {
+        reason += std::string(" (") + mlp::to_string(loader_->engine_status()) + ")";
+      }
+      throw std::runtime_error("the runtime loader rejects the blob: " + reason);
+    }
+    check_observation_contract(loader_->engine().input_dim(), loader_->engine().output_dim(),
+                               obs::kObservationVersion, "blob");
+  }
+  std::string describe() const override {
+    return std::string("int8 blob (runtime loader, kernel ") + mlp::to_string(kernel_->id) + ")";
+  }
+
+ private:
+  mlp::Engine& engine() override { return loader_->engine(); }
+  std::unique_ptr<blob::Loader> loader_;  // large (golden-vector scratch): on the heap
+  const mlp::KernelOps* kernel_;
+};
+
+}  // namespace
+
+void check_observation_contract(std::size_t inputs, std::size_t outputs,
+                                std::uint32_t observation_version, const std::string& source) {
+  if (inputs != obs::kFeatureCount || outputs != kActions ||
+      observation_version != obs::kObservationVersion) {
+    throw std::runtime_error(
+        source + ": the network takes " + std::to_string(inputs) + " inputs, gives " +
+        std::to_string(outputs) + " outputs and was made for observation version " +
+        std::to_string(observation_version) + "; the advisory loop needs " +
+        std::to_string(obs::kFeatureCount) + " inputs, " + std::to_string(kActions) +
+        " outputs and version " + std::to_string(obs::kObservationVersion) +
+        " (schemas/observation.md): use a model trained by acas train");
+  }
+}
+
+PolicyFactory unequipped_policy() {
+  return [] { return std::make_unique<Unequipped>(); };
+}
+
+PolicyFactory float_policy(const FloatMlp& model) {
+  check_observation_contract(static_cast<std::size_t>(model.input_dim()),
+                             static_cast<std::size_t>(model.output_dim()),
+                             model.observation_version(), "float model");
+  return [&model] { return std::make_unique<FloatPolicy>(model); };
+}
+
+PolicyFactory int8_policy(const QuantizedModel& model, const mlp::KernelOps& kernel) {
+  return [&model, &kernel] { return std::make_unique<Int8Policy>(model, kernel); };
+}
+
+PolicyFactory blob_policy(std::vector<std::uint8_t> blob, const blob::PublicKey& key,
+                          const mlp::KernelOps& kernel) {
+  BlobPolicy check(blob, key, kernel);  // refuse a bad blob now, not inside a worker thread
+  return [blob = std::move(blob), key, &kernel] {
+    return std::make_unique<BlobPolicy>(blob, key, kernel);
+  };
+}
+
+}  // namespace acas::offline
