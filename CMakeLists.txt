@@ -11,6 +11,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(ACAS_BUILD_OFFLINE "Build the offline toolchain and the acas CLI" ON)
 option(ACAS_BUILD_TESTS "Build the tests" ON)
 option(ACAS_BUILD_BENCH "Build the benchmarks (tools/bench)" ON)
+# Offline code for this machine's instruction set (training speed); never for a cross-build.
+if(CMAKE_CROSSCOMPILING)
+  set(ACAS_OFFLINE_NATIVE_DEFAULT OFF)
+else()
+  set(ACAS_OFFLINE_NATIVE_DEFAULT ON)
+endif()
+option(ACAS_OFFLINE_NATIVE "Build offline code and tools with -march=native" ${ACAS_OFFLINE_NATIVE_DEFAULT})
 option(ACAS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

@@ -8,17 +8,34 @@ if(ACAS_SANITIZE)
   set(ACAS_SANITIZE_LINK -fsanitize=address,undefined)
 endif()
 
-# Project code of any kind: warnings as errors.
-function(acas_project_target target)
+function(acas_common_flags target)
   target_compile_options(${target} PRIVATE ${ACAS_COMMON_FLAGS})
   if(ACAS_SANITIZE)
     target_link_options(${target} PRIVATE ${ACAS_SANITIZE_LINK})
   endif()
 endfunction()
 
-# Flight code: additionally no exceptions and no RTTI (DESIGN.md, runtime rules).
+# Toolchain code, tools and tests: warnings as errors, and the build machine's full instruction
+# set (ACAS_OFFLINE_NATIVE), so that Eigen's training products use AVX-512 / FMA where the CPU has
+# them. Flight code never gets it: it is built for the baseline ISA and picks SIMD kernels at run
+# time. Every offline target gets the same flags, so no Eigen template is instantiated twice with
+# different instruction sets (the linker would keep either one).
+function(acas_project_target target)
+  acas_common_flags(${target})
+  if(ACAS_OFFLINE_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+    # GCC 12 flags the deliberately undefined registers of its own AVX-512 intrinsics headers
+    # (_mm512_undefined_*) as Eigen inlines them (GCC PR 105593, fixed in GCC 13). The flight
+    # code keeps both warnings; they are off only for these native-ISA targets.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      target_compile_options(${target} PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)
+    endif()
+  endif()
+endfunction()
+
+# Flight code: no exceptions and no RTTI (DESIGN.md, runtime rules), baseline ISA.
 function(acas_runtime_target target)
-  acas_project_target(${target})
+  acas_common_flags(${target})
   target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti)
 endfunction()
 

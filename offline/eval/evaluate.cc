@@ -94,6 +94,26 @@ std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encou
   return out;
 }
 
+Eigen::MatrixXf collect_observations(const std::vector<Encounter>& encounters,
+                                     const PolicyFactory& policy, const FlyOptions& options,
+                                     std::size_t max_encounters) {
+  const std::unique_ptr<Policy> p = policy();
+  std::vector<float> all;
+  std::array<float, kFeatures> o{};
+  std::array<std::uint8_t, 1> action{};
+  for (std::size_t i = 0; i < std::min(max_encounters, encounters.size()); ++i) {
+    EncounterRun run(encounters[i], options.dynamics, options.nmac);
+    while (!run.done()) {
+      run.observe(o);
+      all.insert(all.end(), o.begin(), o.end());
+      p->decide(o, 1, action, {});
+      run.step(action[0]);
+    }
+  }
+  return Eigen::Map<const Eigen::MatrixXf>(all.data(), static_cast<Eigen::Index>(kFeatures),
+                                           static_cast<Eigen::Index>(all.size() / kFeatures));
+}
+
 Proportion wilson(std::size_t count, std::size_t total) {
   Proportion p;
   p.count = count;

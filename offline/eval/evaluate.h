@@ -3,6 +3,7 @@
 // then the DESIGN.md metrics with 95 % confidence intervals and the paper's score.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -40,6 +41,13 @@ struct FlyOptions {
 std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encounters,
                                              const PolicyFactory& policy,
                                              const FlyOptions& options);
+
+// Observations the policy meets when it flies the first `max_encounters` encounters (features x
+// count): calibration data for post-training quantization that looks like flight, not like
+// uniform noise over the input ranges.
+Eigen::MatrixXf collect_observations(const std::vector<Encounter>& encounters,
+                                     const PolicyFactory& policy, const FlyOptions& options,
+                                     std::size_t max_encounters);
 
 // A share with its 95 % Wilson score interval.
 struct Proportion {

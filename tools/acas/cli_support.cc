@@ -1,6 +1,10 @@
 #include "tools/acas/cli_support.h"
 
+#include <chrono>
 #include <cstdlib>
+#include <ctime>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "offline/common/atomic_file.h"
@@ -51,6 +55,15 @@ std::string hex(std::span<const std::uint8_t> bytes) {
     out += digits[b & 15];
   }
   return out;
+}
+
+std::string utc_now() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::ostringstream out;
+  out << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
+  return out.str();
 }
 
 }  // namespace acas::cli

@@ -26,4 +26,7 @@ ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
 
 std::string hex(std::span<const std::uint8_t> bytes);
 
+// Now, as ISO 8601 UTC ("2026-12-13T14:05:00Z"), for manifests and file metadata.
+std::string utc_now();
+
 }  // namespace acas::cli

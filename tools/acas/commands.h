@@ -9,5 +9,8 @@ void add_keygen_command(CLI::App& app);
 void add_import_nnet_command(CLI::App& app);
 void add_export_command(CLI::App& app);
 void add_blob_commands(CLI::App& app);
+void add_encounters_commands(CLI::App& app);
+void add_train_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
 
 }  // namespace acas::cli

@@ -52,15 +52,6 @@ Eigen::MatrixXf csv_matrix(const std::string& path, Eigen::Index inputs) {
                                            static_cast<Eigen::Index>(rows.rows()));
 }
 
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  std::ostringstream out;
-  out << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
-  return out.str();
-}
-
 void run_export(const ExportArgs& a) {
   const std::vector<std::uint8_t> model_bytes = offline::read_file(a.model);
   const offline::FloatMlp model = offline::load_float_model(a.model);

@@ -7,12 +7,16 @@
 #include "tools/acas/commands.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"acas: train, quantize, sign and inspect ACAS weight blobs"};
+  CLI::App app{
+      "acas: simulate encounters, train, evaluate, quantize, sign and inspect ACAS policies"};
   app.require_subcommand(1);
   acas::cli::add_keygen_command(app);
   acas::cli::add_import_nnet_command(app);
   acas::cli::add_export_command(app);
   acas::cli::add_blob_commands(app);
+  acas::cli::add_encounters_commands(app);
+  acas::cli::add_train_command(app);
+  acas::cli::add_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -27,3 +27,13 @@ acas_add_test(offline_quantize_accuracy_test
   LABELS "offline;accuracy")
 target_compile_definitions(offline_quantize_accuracy_test PRIVATE
   ACAS_TEST_DATA_DIR="${ACAS_TEST_DATA_DIR}")
+
+acas_add_test(offline_json_schema_test
+  SOURCES json_schema_test.cc
+  LIBS acas_config
+  LABELS offline)
+
+acas_add_test(offline_progress_test
+  SOURCES progress_test.cc
+  LIBS acas_offline_common
+  LABELS offline)

@@ -1,0 +1,58 @@
+// Config files are checked against a JSON Schema before anything reads them, so that a typo or an
+// out-of-range value stops the run at load time with one line naming the file, the place and the
+// fix, rather than hours into a study. No C++ validator is packaged in Debian; this one covers the
+// subset of draft 2020-12 our config schemas use, and rejects every other keyword so that nobody
+// writes one that would silently do nothing:
+//
+//   type (object, array, string, number, integer, boolean, null; one or an array of them),
+//   properties, required, additionalProperties (false or a schema), enum, const, minimum, maximum,
+//   exclusiveMinimum, exclusiveMaximum, minItems, maxItems, items (a schema), minLength, maxLength,
+//   $ref ("#/$defs/NAME" or "#") with $defs at the root, oneOf, anyOf; default, description,
+//   title, $schema, $id and $comment are annotations.
+//
+// As in the standard, an object without additionalProperties accepts any extra key: config
+// schemas say `"additionalProperties": false` to have typos reported.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace acas::offline {
+
+// what() is one line: "<source>: <json pointer>: <what is wrong>; <what to do>" (the document's
+// root is written "/"), or "<source>:<line>:<column>: ..." for a file that is not JSON (the
+// column is where the offending token ends, as nlohmann's lexer reports it).
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The schema itself is wrong (an unsupported keyword, a malformed value, a $ref that resolves to
+// nothing, a default its own schema rejects): a programming error rather than a user's.
+// what() is "<source>: schema <#/pointer into the schema>: <what is wrong>; <what to do>".
+struct SchemaError : ConfigError {
+  using ConfigError::ConfigError;
+};
+
+// Reports the first error in document order: an object's keys in the order the document has them
+// (nlohmann::json sorts keys, so only an ordered_json document, as load_json_config parses,
+// keeps the file's order), then its missing required keys. A number with a fractional part is not
+// an integer; 3.0 is.
+void validate_json(const nlohmann::json& document, const nlohmann::json& schema,
+                   const std::string& source);
+void validate_json(const nlohmann::ordered_json& document, const nlohmann::json& schema,
+                   const std::string& source);
+
+// Reads and parses `path` (the error for malformed JSON, or for a key written twice in one
+// object, names the line and column or the key's pointer) and validates it; the source in
+// messages is the path as given.
+nlohmann::json load_json_config(const std::filesystem::path& path, const nlohmann::json& schema);
+
+// `document` with every absent property that has a `default` filled in, recursively into objects
+// (including into inserted defaults, so `"default": {}` on a section fills the section's own
+// defaults), array items and additionalProperties values, following $ref; anyOf/oneOf branches are
+// ambiguous and are left alone. Apply after validation.
+nlohmann::json apply_defaults(const nlohmann::json& document, const nlohmann::json& schema);
+
+}  // namespace acas::offline

@@ -1,0 +1,223 @@
+#include "offline/rl/train_config.h"
+
+#include <stdexcept>
+
+#include "offline/config/json_schema.h"
+#include "offline/rl/train_schema.h"
+#include "runtime/core/blob/signature.h"
+
+namespace acas::offline {
+
+namespace {
+
+using nlohmann::json;
+
+template <typename T>
+void get(const json& j, const char* key, T& value) {
+  if (j.contains(key)) {
+    value = j.at(key).get<T>();
+  }
+}
+
+void get(const json& j, const char* key, UniformRange& r) {
+  if (j.contains(key)) {
+    r.lo = j.at(key).at(0).get<double>();
+    r.hi = j.at(key).at(1).get<double>();
+  }
+}
+
+json range(const UniformRange& r) {
+  return json::array({r.lo, r.hi});
+}
+
+const json& section(const json& j, const char* key) {
+  static const json empty = json::object();
+  return j.contains(key) ? j.at(key) : empty;
+}
+
+}  // namespace
+
+const json& train_config_schema() {
+  static const json schema = json::parse(kTrainSchemaJson);
+  return schema;
+}
+
+TrainConfig train_config_from_json(const json& document, const std::string& source) {
+  validate_json(document, train_config_schema(), source);
+  TrainConfig c;
+  get(document, "seed", c.seed);
+  get(document, "total_steps", c.total_steps);
+  get(document, "environments", c.environments);
+  get(document, "threads", c.threads);
+  get(section(document, "network"), "hidden", c.hidden);
+
+  const json& dqn = section(document, "dqn");
+  get(dqn, "gamma", c.learner.gamma);
+  get(dqn, "learning_rate", c.learner.learning_rate);
+  get(dqn, "batch_size", c.batch_size);
+  get(dqn, "replay_capacity", c.replay_capacity);
+  get(dqn, "warmup_steps", c.warmup_steps);
+  get(dqn, "transitions_per_update", c.transitions_per_update);
+  if (dqn.contains("loss")) {
+    c.learner.loss = dqn.at("loss") == "mse" ? Loss::kMse : Loss::kHuber;
+  }
+  get(dqn, "huber_delta", c.learner.huber_delta);
+  get(dqn, "grad_clip_norm", c.learner.grad_clip_norm);
+  const json& adam = section(dqn, "adam");
+  get(adam, "beta1", c.learner.adam_beta1);
+  get(adam, "beta2", c.learner.adam_beta2);
+  get(adam, "epsilon", c.learner.adam_epsilon);
+  const json& target = section(dqn, "target");
+  if (target.contains("mode")) {
+    c.learner.target_update =
+        target.at("mode") == "polyak" ? TargetUpdate::kPolyak : TargetUpdate::kPeriod;
+  }
+  get(target, "period", c.learner.target_period);
+  get(target, "tau", c.learner.polyak_tau);
+
+  const json& exploration = section(document, "exploration");
+  get(exploration, "epsilon_start", c.epsilon_start);
+  get(exploration, "epsilon_end", c.epsilon_end);
+  get(exploration, "decay_steps", c.epsilon_decay_steps);
+
+  const json& reward = section(document, "reward");
+  get(reward, "alert", c.reward.alert);
+  get(reward, "reversal", c.reward.reversal);
+  get(reward, "cease_alert", c.reward.cease_alert);
+
+  const json& enc = section(document, "encounters");
+  UniformEncounterConfig& e = c.encounters;
+  get(enc, "duration_s", e.duration_s);
+  get(enc, "ownship_speed_ft_s", e.ownship_speed_ft_s);
+  get(enc, "intruder_speed_ft_s", e.intruder_speed_ft_s);
+  get(enc, "ownship_vz_ft_s", e.ownship_vz_ft_s);
+  get(enc, "intruder_vz_ft_s", e.intruder_vz_ft_s);
+  get(enc, "cpa_time_s", e.cpa_time_s);
+  get(enc, "hmd_max_ft", e.hmd_max_ft);
+  get(enc, "vmd_max_ft", e.vmd_max_ft);
+  get(enc, "min_initial_range_ft", e.min_initial_range_ft);
+  get(enc, "mean_maneuver_s", e.mean_maneuver_s);
+  get(enc, "mean_clear_s", e.mean_clear_s);
+  get(enc, "intruder_turn_rate_deg_s", e.intruder_turn_rate_deg_s);
+  get(enc, "intruder_climb_rate_ft_s", e.intruder_climb_rate_ft_s);
+
+  const json& dyn = section(document, "dynamics");
+  DynamicsConfig& d = c.dynamics;
+  get(dyn, "turn_rate_deg_s", d.turn_rate_deg_s);
+  get(dyn, "climb_rate_ft_s", d.climb_rate_ft_s);
+  get(dyn, "vertical_accel_ft_s2", d.vertical_accel_ft_s2);
+  get(dyn, "response_delay_s", d.response_delay_s);
+  get(dyn, "substeps", d.substeps);
+  get(dyn, "min_speed_ft_s", d.min_speed_ft_s);
+  get(dyn, "max_speed_ft_s", d.max_speed_ft_s);
+
+  const json& logging = section(document, "logging");
+  get(logging, "log_every_steps", c.log_every_steps);
+  get(logging, "checkpoint_every_steps", c.checkpoint_every_steps);
+  const json& evaluation = section(document, "evaluation");
+  get(evaluation, "every_steps", c.evaluation.every_steps);
+  get(evaluation, "encounters", c.evaluation.encounters);
+  get(evaluation, "seed", c.evaluation.seed);
+
+  // Rules the schema cannot express, reported the same way.
+  auto fail = [&](const std::string& pointer, const std::string& what) {
+    throw ConfigError(source + ": " + pointer + ": " + what);
+  };
+  try {
+    validate(c.encounters);
+  } catch (const std::invalid_argument& error) {
+    fail("/encounters", error.what());
+  }
+  if (d.min_speed_ft_s > d.max_speed_ft_s) {
+    fail("/dynamics", "min_speed_ft_s is above max_speed_ft_s");
+  }
+  if (c.epsilon_end > c.epsilon_start) {
+    fail("/exploration", "epsilon_end is above epsilon_start; exploration only decays");
+  }
+  if (c.batch_size > c.replay_capacity) {
+    fail("/dqn/batch_size", "is larger than replay_capacity");
+  }
+  return c;
+}
+
+json to_json(const TrainConfig& c) {
+  const LearnerConfig& l = c.learner;
+  const UniformEncounterConfig& e = c.encounters;
+  const DynamicsConfig& d = c.dynamics;
+  return {
+      {"seed", c.seed},
+      {"total_steps", c.total_steps},
+      {"environments", c.environments},
+      {"threads", c.threads},
+      {"network", {{"hidden", c.hidden}}},
+      {"dqn",
+       {{"gamma", l.gamma},
+        {"learning_rate", l.learning_rate},
+        {"batch_size", c.batch_size},
+        {"replay_capacity", c.replay_capacity},
+        {"warmup_steps", c.warmup_steps},
+        {"transitions_per_update", c.transitions_per_update},
+        {"loss", l.loss == Loss::kMse ? "mse" : "huber"},
+        {"huber_delta", l.huber_delta},
+        {"grad_clip_norm", l.grad_clip_norm},
+        {"adam", {{"beta1", l.adam_beta1}, {"beta2", l.adam_beta2}, {"epsilon", l.adam_epsilon}}},
+        {"target",
+         {{"mode", l.target_update == TargetUpdate::kPolyak ? "polyak" : "period"},
+          {"period", l.target_period},
+          {"tau", l.polyak_tau}}}}},
+      {"exploration",
+       {{"epsilon_start", c.epsilon_start},
+        {"epsilon_end", c.epsilon_end},
+        {"decay_steps", c.epsilon_decay_steps}}},
+      {"reward",
+       {{"alert", c.reward.alert},
+        {"reversal", c.reward.reversal},
+        {"cease_alert", c.reward.cease_alert}}},
+      {"encounters",
+       {{"duration_s", e.duration_s},
+        {"ownship_speed_ft_s", range(e.ownship_speed_ft_s)},
+        {"intruder_speed_ft_s", range(e.intruder_speed_ft_s)},
+        {"ownship_vz_ft_s", range(e.ownship_vz_ft_s)},
+        {"intruder_vz_ft_s", range(e.intruder_vz_ft_s)},
+        {"cpa_time_s", range(e.cpa_time_s)},
+        {"hmd_max_ft", e.hmd_max_ft},
+        {"vmd_max_ft", e.vmd_max_ft},
+        {"min_initial_range_ft", e.min_initial_range_ft},
+        {"mean_maneuver_s", e.mean_maneuver_s},
+        {"mean_clear_s", e.mean_clear_s},
+        {"intruder_turn_rate_deg_s", e.intruder_turn_rate_deg_s},
+        {"intruder_climb_rate_ft_s", e.intruder_climb_rate_ft_s}}},
+      {"dynamics",
+       {{"turn_rate_deg_s", d.turn_rate_deg_s},
+        {"climb_rate_ft_s", d.climb_rate_ft_s},
+        {"vertical_accel_ft_s2", d.vertical_accel_ft_s2},
+        {"response_delay_s", d.response_delay_s},
+        {"substeps", d.substeps},
+        {"min_speed_ft_s", d.min_speed_ft_s},
+        {"max_speed_ft_s", d.max_speed_ft_s}}},
+      {"logging",
+       {{"log_every_steps", c.log_every_steps},
+        {"checkpoint_every_steps", c.checkpoint_every_steps}}},
+      {"evaluation",
+       {{"every_steps", c.evaluation.every_steps},
+        {"encounters", c.evaluation.encounters},
+        {"seed", c.evaluation.seed}}}};
+}
+
+std::string config_hash(const TrainConfig& config) {
+  if (!blob::crypto_init()) {
+    throw std::runtime_error("libsodium failed to initialise");
+  }
+  const std::string text = to_json(config).dump();
+  const blob::Digest digest =
+      blob::sha256({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+  static const char* digits = "0123456789abcdef";
+  std::string hex;
+  for (const std::uint8_t b : digest) {
+    hex += digits[b >> 4];
+    hex += digits[b & 15];
+  }
+  return hex;
+}
+
+}  // namespace acas::offline

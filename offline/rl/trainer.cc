@@ -1,0 +1,523 @@
+#include "offline/rl/trainer.h"
+
+#include <Eigen/Core>
+#include <array>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+#include <vector>
+
+#include "offline/common/atomic_file.h"
+#include "offline/common/byte_io.h"
+#include "offline/common/counter_rng.h"
+#include "offline/common/parallel.h"
+#include "offline/eval/evaluate.h"
+#include "offline/model/float_model_file.h"
+#include "offline/rl/replay_buffer.h"
+#include "runtime/core/obs/observation.h"
+
+namespace acas::offline {
+
+namespace {
+
+constexpr std::size_t kFeatures = obs::kFeatureCount;
+constexpr std::size_t kActions = advisory::kActionCount;
+constexpr std::size_t kRecentEpisodes = 1000;
+constexpr char kCheckpointMagic[8] = {'A', 'C', 'A', 'S', 'C', 'K', 'P', 'T'};
+constexpr std::uint16_t kCheckpointVersion = 1;
+constexpr const char* kCheckpointAdvice =
+    " Delete the checkpoint to start the run again from step 0.";
+
+// Independent random streams of one run (CounterRng streams of the run's seed).
+constexpr std::uint64_t kEncounterStream = 0xE9C0;
+constexpr std::uint64_t kExploreStream = 0xE8D1;
+constexpr std::uint64_t kBatchStream = 0xBA7C;
+
+static_assert(std::is_trivially_copyable_v<RunState>);
+
+struct Env {
+  Encounter encounter;
+  std::unique_ptr<EncounterRun> run;
+  CounterRng explore{0, 0};
+  std::array<float, kFeatures> obs{};
+};
+
+struct Recent {
+  std::array<std::uint8_t, kRecentEpisodes> flags{};  // bit 0 NMAC, 1 alert, 2 reversal
+  std::size_t size = 0;
+  std::size_t head = 0;
+  void push(std::uint8_t f) {
+    flags[head] = f;
+    head = (head + 1) % kRecentEpisodes;
+    size = size < kRecentEpisodes ? size + 1 : size;
+  }
+  double share(int bit) const {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < size; ++i) {
+      n += (flags[i] >> bit) & 1U;
+    }
+    return size == 0 ? 0.0 : static_cast<double>(n) / static_cast<double>(size);
+  }
+};
+
+void write_model(ByteWriter& w, const FloatMlp& model) {
+  const std::vector<std::byte> bytes = serialize_float_model(model);
+  w.u64(bytes.size());
+  w.bytes(bytes.data(), bytes.size());
+}
+
+FloatMlp read_model(ByteReader& r, const std::string& source) {
+  const std::uint64_t n = r.u64();
+  if (n > r.remaining()) {
+    r.fail("model length beyond the end of the file", r.offset());
+  }
+  return deserialize_float_model(r.take(n), source);
+}
+
+template <typename Matrix>
+void write_floats(ByteWriter& w, const Matrix& m) {
+  w.floats(m.data(), static_cast<std::size_t>(m.size()));
+}
+
+template <typename Matrix>
+void read_floats(ByteReader& r, Matrix& m, const std::string& what) {
+  for (Eigen::Index i = 0; i < m.size(); ++i) {
+    m.data()[i] = r.f32(what);
+  }
+}
+
+}  // namespace
+
+FloatMlp initial_network(const TrainConfig& config) {
+  std::vector<std::uint16_t> dims{static_cast<std::uint16_t>(kFeatures)};
+  dims.insert(dims.end(), config.hidden.begin(), config.hidden.end());
+  dims.push_back(static_cast<std::uint16_t>(kActions));
+  const FloatMlp random = FloatMlp::random(dims, config.seed);
+  InputNormalization norm;
+  norm.lo.resize(kFeatures);
+  norm.hi.resize(kFeatures);
+  norm.mean.resize(kFeatures);
+  norm.range.resize(kFeatures);
+  for (std::size_t i = 0; i < kFeatures; ++i) {
+    const obs::FeatureSpec& s = obs::kFeatureSpecs[i];
+    const auto k = static_cast<Eigen::Index>(i);
+    norm.lo[k] = s.lo;
+    norm.hi[k] = s.hi;
+    norm.mean[k] = 0.5F * (s.lo + s.hi);
+    norm.range[k] = 0.5F * (s.hi - s.lo);
+  }
+  return FloatMlp(random.layers(), norm, random.output(), mlp::OutputRule::kArgMax,
+                  obs::kObservationVersion);
+}
+
+struct Trainer::Impl {
+  TrainConfig config;
+  std::string hash;
+  std::filesystem::path dir;
+  unsigned threads;
+  QLearner learner;
+  ReplayBuffer replay;
+  std::vector<std::unique_ptr<Env>> envs;
+  Recent recent;
+  std::uint64_t steps = 0;
+  std::uint64_t episodes = 0;
+  std::uint64_t next_encounter = 0;
+  double loss_sum = 0.0;
+  std::uint64_t loss_count = 0;
+  double last_loss = 0.0;
+  bool resumed = false;
+  std::vector<Encounter> eval_set;
+  nlohmann::json last_eval;
+  Minibatch batch;
+  Eigen::MatrixXf env_obs;
+
+  Impl(const TrainConfig& c, std::filesystem::path d)
+      : config(c),
+        hash(config_hash(c)),
+        dir(std::move(d)),
+        threads(c.threads == 0 ? default_threads() : c.threads),
+        learner(initial_network(c), c.learner),
+        replay(c.replay_capacity, kFeatures) {
+    validate(config.reward);
+    Eigen::setNbThreads(static_cast<int>(threads));
+    envs.reserve(config.environments);
+    for (std::size_t e = 0; e < config.environments; ++e) {
+      auto env = std::make_unique<Env>();
+      env->explore = CounterRng(config.seed ^ kExploreStream, e);
+      envs.push_back(std::move(env));
+    }
+  }
+
+  void start_episode(Env& env, std::uint64_t id) {
+    env.encounter = draw_uniform_encounter(config.encounters, config.dynamics,
+                                           config.seed ^ kEncounterStream, id);
+    env.run = std::make_unique<EncounterRun>(env.encounter, config.dynamics);
+    env.run->observe(env.obs);
+  }
+
+  void start_all() {
+    for (auto& env : envs) {
+      start_episode(*env, next_encounter++);
+    }
+  }
+
+  double epsilon() const {
+    if (config.epsilon_decay_steps == 0 || steps >= config.epsilon_decay_steps) {
+      return config.epsilon_end;
+    }
+    const double f = static_cast<double>(steps) / static_cast<double>(config.epsilon_decay_steps);
+    return config.epsilon_start + f * (config.epsilon_end - config.epsilon_start);
+  }
+
+  // One decision for every environment: greedy from one batched forward pass, or exploring.
+  void iterate() {
+    const std::size_t n = envs.size();
+    env_obs.resize(static_cast<Eigen::Index>(kFeatures), static_cast<Eigen::Index>(n));
+    for (std::size_t e = 0; e < n; ++e) {
+      env_obs.col(static_cast<Eigen::Index>(e)) =
+          Eigen::Map<const Eigen::VectorXf>(envs[e]->obs.data(), kFeatures);
+    }
+    const Eigen::MatrixXf q = learner.online().forward(env_obs);
+    const double eps = epsilon();
+    std::vector<std::uint8_t> actions(n);
+    std::vector<StepResult> results(n);
+    std::vector<std::array<float, kFeatures>> next(n);
+    for (std::size_t e = 0; e < n; ++e) {
+      Env& env = *envs[e];
+      if (env.explore.bernoulli(eps)) {
+        actions[e] = static_cast<std::uint8_t>(env.explore.below(kActions));
+      } else {
+        actions[e] =
+            static_cast<std::uint8_t>(learner.online().select(q.col(static_cast<Eigen::Index>(e))));
+      }
+    }
+    parallel_for(n, threads, [&](std::size_t begin, std::size_t end, unsigned) {
+      for (std::size_t e = begin; e < end; ++e) {
+        Env& env = *envs[e];
+        results[e] = env.run->step(actions[e]);
+        if (results[e].done) {
+          next[e].fill(0.0F);  // never bootstrapped from
+        } else {
+          env.run->observe(next[e]);
+        }
+      }
+    });
+    // Replay order and encounter ids follow the environment index: independent of threads.
+    for (std::size_t e = 0; e < n; ++e) {
+      Env& env = *envs[e];
+      const auto reward = static_cast<float>(step_reward(config.reward, results[e]));
+      replay.push(env.obs, actions[e], reward, next[e], results[e].done);
+      ++steps;
+      if (results[e].done) {
+        const RunState& s = env.run->state();
+        recent.push(static_cast<std::uint8_t>((s.nmac ? 1 : 0) | (s.alerted ? 2 : 0) |
+                                              (s.reversed ? 4 : 0)));
+        ++episodes;
+        start_episode(env, next_encounter++);
+      } else {
+        env.obs = next[e];
+      }
+    }
+    train_owed();
+  }
+
+  void train_owed() {
+    if (steps < config.warmup_steps || replay.size() < config.batch_size) {
+      return;
+    }
+    const auto owed = static_cast<std::uint64_t>(static_cast<double>(steps - config.warmup_steps) /
+                                                 config.transitions_per_update);
+    while (learner.updates() < owed) {
+      CounterRng rng(config.seed ^ kBatchStream, learner.updates());
+      replay.sample(config.batch_size, rng, batch);
+      const UpdateStats s = learner.update(batch);
+      loss_sum += s.loss;
+      ++loss_count;
+    }
+  }
+
+  nlohmann::json evaluate_now() {
+    if (eval_set.empty()) {
+      eval_set =
+          generate_uniform_set(config.encounters, config.dynamics, config.evaluation.encounters,
+                               std::nullopt, config.evaluation.seed, threads)
+              .encounters;
+    }
+    FlyOptions options;
+    options.dynamics = config.dynamics;
+    options.threads = threads;
+    const FloatMlp model = learner.online();
+    const Metrics m = summarize(eval_set, fly_encounters(eval_set, float_policy(model), options));
+    nlohmann::json line = {{"type", "eval"}, {"step", steps}, {"updates", learner.updates()}};
+    line.update(to_json(m));
+    return line;
+  }
+
+  TrainStatus status(double steps_per_s) const {
+    TrainStatus s;
+    s.steps = steps;
+    s.total_steps = config.total_steps;
+    s.updates = learner.updates();
+    s.episodes = episodes;
+    s.epsilon = epsilon();
+    s.loss = last_loss;
+    s.steps_per_s = steps_per_s;
+    s.recent_nmac = recent.share(0);
+    s.recent_alert = recent.share(1);
+    s.recent_reversal = recent.share(2);
+    s.last_eval = last_eval;
+    return s;
+  }
+
+  // --- run directory ---------------------------------------------------------------------------
+
+  std::filesystem::path checkpoint_path() const { return dir / "checkpoint.bin"; }
+  std::filesystem::path log_path() const { return dir / "log.jsonl"; }
+
+  void append_log(const nlohmann::json& line) {
+    std::ofstream out(log_path(), std::ios::app);
+    out << line.dump() << "\n";
+    out.flush();
+    if (!out) {
+      throw std::runtime_error(log_path().string() + ": cannot append to the training log");
+    }
+  }
+
+  // After a resume, lines written after the checkpoint would be written again: drop them.
+  void truncate_log_after(std::uint64_t step) {
+    std::ifstream in(log_path());
+    if (!in) {
+      return;
+    }
+    std::string kept;
+    std::string line;
+    while (std::getline(in, line)) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(line);
+        if (j.value("step", std::uint64_t{0}) <= step) {
+          kept += line + "\n";
+        }
+      } catch (const nlohmann::json::exception&) {
+        // A line cut short by the kill: dropped.
+      }
+    }
+    write_file_atomically(log_path(), kept);
+  }
+
+  void save_checkpoint() {
+    ByteWriter w;
+    w.bytes(kCheckpointMagic, sizeof kCheckpointMagic);
+    w.u16(kCheckpointVersion);
+    w.u64(hash.size());
+    w.bytes(hash.data(), hash.size());
+    w.u64(steps);
+    w.u64(episodes);
+    w.u64(next_encounter);
+    w.f64(last_loss);
+    w.f64(loss_sum);
+    w.u64(loss_count);
+    const QLearner::State s = learner.state();
+    w.u64(s.updates);
+    write_model(w, s.online);
+    write_model(w, s.target);
+    for (std::size_t l = 0; l < s.m_w.size(); ++l) {
+      write_floats(w, s.m_w[l]);
+      write_floats(w, s.v_w[l]);
+      write_floats(w, s.m_b[l]);
+      write_floats(w, s.v_b[l]);
+    }
+    w.u64(replay.size());
+    w.u64(replay.head());
+    const auto used = static_cast<Eigen::Index>(replay.size());
+    w.floats(replay.obs().data(), static_cast<std::size_t>(used * replay.obs().rows()));
+    w.floats(replay.next_obs().data(), static_cast<std::size_t>(used * replay.obs().rows()));
+    w.bytes(replay.action().data(), replay.size());
+    w.floats(replay.reward().data(), replay.size());
+    w.bytes(replay.done().data(), replay.size());
+    for (const auto& env : envs) {
+      w.u64(env->encounter.id);
+      w.u64(env->explore.state());
+      RunState state = env->run->state();
+      w.bytes(&state, sizeof state);
+      w.floats(env->obs.data(), kFeatures);
+    }
+    w.u64(recent.size);
+    w.u64(recent.head);
+    w.bytes(recent.flags.data(), recent.flags.size());
+    w.u32(crc32c(w.data()));
+    write_file_atomically(checkpoint_path(), w.data());
+  }
+
+  void load_checkpoint() {
+    const std::vector<std::uint8_t> raw = read_file(checkpoint_path());
+    const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(raw.data()),
+                                           raw.size());
+    const std::string name = checkpoint_path().string();
+    ByteReader r(bytes, "checkpoint '" + name + "'", kCheckpointAdvice);
+    if (bytes.size() < 16 || std::memcmp(bytes.data(), kCheckpointMagic, 8) != 0) {
+      r.fail("not a training checkpoint", 0);
+    }
+    ByteReader trailer(bytes.last(4), name, kCheckpointAdvice);
+    if (trailer.u32() != crc32c(bytes.first(bytes.size() - 4))) {
+      r.fail("CRC-32C mismatch (the file is damaged)", bytes.size() - 4);
+    }
+    r.take(8);
+    if (r.u16() != kCheckpointVersion) {
+      r.fail("checkpoint format version is not " + std::to_string(kCheckpointVersion), 8);
+    }
+    const std::uint64_t hash_len = r.u64();
+    const std::span<const std::byte> h = r.take(std::min<std::uint64_t>(hash_len, 64));
+    const std::string saved(reinterpret_cast<const char*>(h.data()), h.size());
+    if (saved != hash) {
+      throw std::runtime_error(dir.string() + ": holds a run of another config (config hash " +
+                               saved.substr(0, 12) + ", this config " + hash.substr(0, 12) +
+                               "); use a new output directory, or the config in " +
+                               (dir / "config.json").string());
+    }
+    steps = r.u64();
+    episodes = r.u64();
+    next_encounter = r.u64();
+    last_loss = r.f64("loss");
+    loss_sum = r.f64("loss sum");
+    loss_count = r.u64();
+    QLearner::State s = learner.state();
+    s.updates = r.u64();
+    s.online = read_model(r, name);
+    s.target = read_model(r, name);
+    for (std::size_t l = 0; l < s.m_w.size(); ++l) {
+      read_floats(r, s.m_w[l], "Adam moment");
+      read_floats(r, s.v_w[l], "Adam moment");
+      read_floats(r, s.m_b[l], "Adam moment");
+      read_floats(r, s.v_b[l], "Adam moment");
+    }
+    learner.restore(std::move(s));
+    const std::uint64_t size = r.u64();
+    const std::uint64_t head = r.u64();
+    if (size > replay.capacity() || head >= replay.capacity()) {
+      r.fail("replay cursor beyond the configured capacity", r.offset());
+    }
+    replay.set_cursor(size, head);
+    const auto used = static_cast<Eigen::Index>(size);
+    auto obs_block = replay.obs().leftCols(used);
+    read_floats(r, obs_block, "replay observation");
+    auto next_block = replay.next_obs().leftCols(used);
+    read_floats(r, next_block, "replay observation");
+    std::memcpy(replay.action().data(), r.take(size).data(), size);
+    for (std::size_t i = 0; i < size; ++i) {
+      replay.reward()[i] = r.f32("replay reward");
+    }
+    std::memcpy(replay.done().data(), r.take(size).data(), size);
+    for (auto& env : envs) {
+      const std::uint64_t id = r.u64();
+      env->explore.set_state(r.u64());
+      RunState state;
+      std::memcpy(&state, r.take(sizeof state).data(), sizeof state);
+      env->encounter = draw_uniform_encounter(config.encounters, config.dynamics,
+                                              config.seed ^ kEncounterStream, id);
+      env->run = std::make_unique<EncounterRun>(env->encounter, config.dynamics);
+      env->run->restore(state);
+      for (float& f : env->obs) {
+        f = r.f32("environment observation");
+      }
+    }
+    recent.size = r.u64();
+    recent.head = r.u64();
+    if (recent.size > kRecentEpisodes || recent.head >= kRecentEpisodes) {
+      r.fail("episode statistics out of range", r.offset());
+    }
+    std::memcpy(recent.flags.data(), r.take(kRecentEpisodes).data(), kRecentEpisodes);
+    if (r.remaining() != 4) {
+      r.fail("unexpected bytes after the last section", r.offset());
+    }
+  }
+};
+
+Trainer::Trainer(const TrainConfig& config, std::filesystem::path run_dir)
+    : impl_(std::make_unique<Impl>(config, std::move(run_dir))) {
+  Impl& m = *impl_;
+  std::filesystem::create_directories(m.dir);
+  if (std::filesystem::exists(m.checkpoint_path())) {
+    m.load_checkpoint();
+    m.truncate_log_after(m.steps);
+    m.resumed = true;
+  } else {
+    m.start_all();
+    write_file_atomically(m.dir / "config.json", to_json(config).dump(2) + "\n");
+    write_file_atomically(m.log_path(), std::string_view{});
+  }
+}
+
+Trainer::~Trainer() = default;
+
+bool Trainer::resumed() const {
+  return impl_->resumed;
+}
+std::uint64_t Trainer::steps() const {
+  return impl_->steps;
+}
+const FloatMlp& Trainer::model() const {
+  return impl_->learner.online();
+}
+
+bool Trainer::run(const std::function<void(const TrainStatus&)>& on_status,
+                  const std::atomic<bool>* stop) {
+  Impl& m = *impl_;
+  const TrainConfig& c = m.config;
+  const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t start_steps = m.steps;
+  auto rate = [&] {
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return s > 0.0 ? static_cast<double>(m.steps - start_steps) / s : 0.0;
+  };
+  auto crossed = [&](std::uint64_t before, std::uint64_t every) {
+    return every > 0 && before / every != m.steps / every;
+  };
+  while (m.steps < c.total_steps) {
+    if (stop != nullptr && stop->load()) {
+      m.save_checkpoint();
+      return false;
+    }
+    const std::uint64_t before = m.steps;
+    m.iterate();
+    if (crossed(before, c.log_every_steps)) {
+      m.last_loss = m.loss_count > 0 ? m.loss_sum / static_cast<double>(m.loss_count) : 0.0;
+      m.loss_sum = 0.0;
+      m.loss_count = 0;
+      const TrainStatus s = m.status(rate());
+      m.append_log({{"type", "train"},
+                    {"step", s.steps},
+                    {"updates", s.updates},
+                    {"episodes", s.episodes},
+                    {"epsilon", s.epsilon},
+                    {"loss", s.loss},
+                    {"steps_per_s", s.steps_per_s},
+                    {"recent_nmac", s.recent_nmac},
+                    {"recent_alert", s.recent_alert},
+                    {"recent_reversal", s.recent_reversal}});
+    }
+    if (crossed(before, c.evaluation.every_steps) && m.steps < c.total_steps) {
+      m.last_eval = m.evaluate_now();
+      m.append_log(m.last_eval);
+    }
+    if (crossed(before, c.checkpoint_every_steps)) {
+      m.save_checkpoint();
+    }
+    if (on_status) {
+      on_status(m.status(rate()));
+    }
+  }
+  m.last_eval = m.evaluate_now();
+  m.append_log(m.last_eval);
+  m.save_checkpoint();
+  save_float_model(m.learner.online(), m.dir / "model.fmlp");
+  if (on_status) {
+    on_status(m.status(rate()));
+  }
+  return true;
+}
+
+}  // namespace acas::offline

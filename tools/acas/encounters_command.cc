@@ -1,0 +1,138 @@
+// `acas encounters generate | info`: encounter set files (schemas/encounters.md).
+#include <algorithm>
+#include <iomanip>
+#include <iostream>
+#include <optional>
+
+#include "offline/common/progress.h"
+#include "offline/config/json_schema.h"
+#include "offline/rl/train_config.h"
+#include "offline/sim/encounter_file.h"
+#include "offline/sim/uniform_generator.h"
+#include "tools/acas/build_info.h"
+#include "tools/acas/cli_support.h"
+#include "tools/acas/commands.h"
+
+namespace acas::cli {
+namespace {
+
+struct GenerateArgs {
+  std::string output, config;
+  std::size_t count = 0;
+  std::optional<double> fraction;
+  std::uint64_t seed = 1;
+  unsigned threads = 0;
+};
+
+void run_generate(const GenerateArgs& a) {
+  // The generator and dynamics sections of a training config, so that an evaluation set can be
+  // drawn from exactly the distribution a policy was trained on.
+  offline::TrainConfig config;
+  if (!a.config.empty()) {
+    config = offline::train_config_from_json(
+        offline::load_json_config(a.config, offline::train_config_schema()), a.config);
+  }
+  const offline::GeneratedSet generated = offline::generate_uniform_set(
+      config.encounters, config.dynamics, a.count, a.fraction, a.seed, a.threads);
+  offline::EncounterSet set;
+  set.source = offline::EncounterSource::kUniform;
+  set.seed = a.seed;
+  set.candidates = generated.candidates;
+  set.nominal_nmac_candidates = generated.nominal_nmac_candidates;
+  const nlohmann::json resolved = offline::to_json(config);
+  set.metadata = {
+      {"generator", "uniform"},
+      {"count", a.count},
+      {"nominal_nmac_fraction", a.fraction ? nlohmann::json(*a.fraction) : nlohmann::json(nullptr)},
+      {"encounters", resolved["encounters"]},
+      {"dynamics", resolved["dynamics"]},
+      {"created_utc", utc_now()},
+      {"toolchain", {{"version", kVersion}, {"git_commit", kGitCommit}}}};
+  set.encounters = generated.encounters;
+  offline::save_encounter_set(set, a.output);
+  std::size_t nmac = 0;
+  for (const offline::Encounter& e : set.encounters) {
+    nmac += e.nominal_nmac ? 1 : 0;
+  }
+  std::cout << "wrote " << a.output << ": " << set.encounters.size() << " encounters, " << nmac
+            << " with a nominal NMAC, from " << set.candidates << " candidates (seed " << a.seed
+            << ")\n";
+}
+
+void run_info(const std::string& path) {
+  const offline::EncounterSet set = offline::load_encounter_set(path);
+  const auto n = set.encounters.size();
+  std::size_t nmac = 0;
+  double weight = 0;
+  std::uint32_t dmin = UINT32_MAX;
+  std::uint32_t dmax = 0;
+  double segments = 0;
+  double own_speed = 0;
+  double intruder_speed = 0;
+  double range = 0;
+  for (const offline::Encounter& e : set.encounters) {
+    nmac += e.nominal_nmac ? 1 : 0;
+    weight += e.weight;
+    dmin = std::min(dmin, e.duration_s);
+    dmax = std::max(dmax, e.duration_s);
+    segments += static_cast<double>(e.intruder_commands.size());
+    own_speed += e.ownship.speed_ft_s;
+    intruder_speed += e.intruder.speed_ft_s;
+    range += std::hypot(e.intruder.north_ft - e.ownship.north_ft,
+                        e.intruder.east_ft - e.ownship.east_ft);
+  }
+  const double dn = n > 0 ? static_cast<double>(n) : 1.0;
+  std::cout << std::setprecision(4) << path << "\n"
+            << "  source            " << offline::to_string(set.source) << ", seed " << set.seed
+            << "\n"
+            << "  encounters        " << n << "\n"
+            << "  nominal NMAC      " << nmac << " (" << 100.0 * static_cast<double>(nmac) / dn
+            << " % of the set; "
+            << 100.0 * static_cast<double>(set.nominal_nmac_candidates) /
+                   static_cast<double>(std::max<std::uint64_t>(set.candidates, 1))
+            << " % of the " << set.candidates << " candidates drawn)\n"
+            << "  duration          " << dmin << " .. " << dmax << " s\n"
+            << "  mean speeds       ownship " << own_speed / dn << " ft/s, intruder "
+            << intruder_speed / dn << " ft/s\n"
+            << "  mean start range  " << range / dn << " ft\n"
+            << "  intruder commands " << segments / dn << " segments per encounter\n"
+            << "  weights sum       " << weight << "\n";
+  if (set.metadata.contains("created_utc")) {
+    std::cout << "  created           " << set.metadata["created_utc"].get<std::string>();
+    if (set.metadata.contains("toolchain")) {
+      std::cout << " by acas " << set.metadata["toolchain"].value("version", "?") << " ("
+                << set.metadata["toolchain"].value("git_commit", "?") << ")";
+    }
+    std::cout << "\n";
+  }
+}
+
+}  // namespace
+
+void add_encounters_commands(CLI::App& app) {
+  auto* group = app.add_subcommand("encounters", "Generate and inspect encounter set files");
+  group->require_subcommand(1);
+
+  auto* gen = group->add_subcommand("generate", "Draw an encounter set from the uniform generator");
+  auto a = std::make_shared<GenerateArgs>();
+  gen->add_option("--count", a->count, "Encounters in the set")
+      ->required()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100'000'000}));
+  gen->add_option("--nominal-nmac-fraction", a->fraction,
+                  "Stratify: this share with an NMAC if the ownship does nothing (paper: 0.5)")
+      ->check(CLI::Range(0.0, 1.0));
+  gen->add_option("--seed", a->seed, "Seed: (seed, encounter id) fixes each encounter");
+  gen->add_option("--config", a->config,
+                  "Training config whose encounters and dynamics sections to use")
+      ->check(CLI::ExistingFile);
+  gen->add_option("--threads", a->threads, "Threads (0: all)");
+  gen->add_option("-o,--output", a->output, "Encounter file to write")->required();
+  gen->callback([a] { run_generate(*a); });
+
+  auto* info = group->add_subcommand("info", "Summarise an encounter set file");
+  auto path = std::make_shared<std::string>();
+  info->add_option("file", *path, "Encounter file")->required()->check(CLI::ExistingFile);
+  info->callback([path] { run_info(*path); });
+}
+
+}  // namespace acas::cli

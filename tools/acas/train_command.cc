@@ -1,0 +1,74 @@
+// `acas train`: double-DQN training from a config file into a run directory (offline/rl).
+#include <csignal>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "offline/common/progress.h"
+#include "offline/config/json_schema.h"
+#include "offline/rl/trainer.h"
+#include "tools/acas/commands.h"
+
+namespace acas::cli {
+namespace {
+
+struct TrainArgs {
+  std::string config, output;
+  int threads = -1;
+};
+
+std::atomic<bool> g_stop{false};
+extern "C" void request_stop(int) {
+  g_stop = true;
+}
+
+std::string status_text(const offline::TrainStatus& s) {
+  std::ostringstream out;
+  out << std::setprecision(3) << "eps " << s.epsilon << "  loss " << s.loss << "  recent NMAC "
+      << 100.0 * s.recent_nmac << "% alert " << 100.0 * s.recent_alert << "%";
+  if (!s.last_eval.is_null()) {
+    out << "  eval P(NMAC) " << s.last_eval["p_nmac"]["value"].get<double>();
+  }
+  return out.str();
+}
+
+void run_train(const TrainArgs& a) {
+  const nlohmann::json document =
+      offline::load_json_config(a.config, offline::train_config_schema());
+  offline::TrainConfig config = offline::train_config_from_json(document, a.config);
+  if (a.threads >= 0) {
+    config.threads = static_cast<unsigned>(a.threads);
+  }
+  offline::Trainer trainer(config, a.output);
+  if (trainer.resumed()) {
+    std::cerr << "acas train: resuming " << a.output << " from step " << trainer.steps() << "\n";
+  }
+  // Ctrl-C or a kill: checkpoint, then stop; running the same command again continues.
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  offline::Progress progress("train", config.total_steps);
+  const bool complete = trainer.run(
+      [&](const offline::TrainStatus& s) { progress.update(s.steps, status_text(s)); }, &g_stop);
+  progress.finish();
+  if (!complete) {
+    throw std::runtime_error("interrupted; checkpoint written to " + a.output +
+                             "/checkpoint.bin: run the same command again to continue");
+  }
+  std::cout << "wrote " << a.output << "/model.fmlp (float model), log.jsonl, config.json\n";
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("train", "Train a policy by double DQN (resumes a killed run)");
+  auto a = std::make_shared<TrainArgs>();
+  cmd->add_option("--config", a->config, "Training config (schemas/train.schema.json)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", a->output, "Run directory")->required();
+  cmd->add_option("--threads", a->threads, "Override the config's thread count (0: all)")
+      ->check(CLI::Range(0, 256));
+  cmd->callback([a] { run_train(*a); });
+}
+
+}  // namespace acas::cli
