@@ -1,0 +1,16 @@
+# Double DQN: reward, learner, trainer determinism and resume, config validation.
+acas_add_test(offline_rl_test
+  SOURCES reward_test.cc q_learner_test.cc trainer_test.cc train_config_test.cc
+  LIBS acas_rl
+  LABELS offline)
+
+# The small preset trains for a minute and must beat the unequipped baseline by a wide margin.
+# A numerical result the sanitizer and qemu presets would take far too long for (label training).
+acas_add_test(offline_rl_learns_test
+  SOURCES learns_test.cc
+  LIBS acas_rl
+  LABELS "offline;training")
+target_compile_definitions(offline_rl_learns_test PRIVATE
+  ACAS_SMALL_PRESET="${PROJECT_SOURCE_DIR}/configs/train-small.json")
+set_tests_properties(offline_rl_learns_test PROPERTIES TIMEOUT 900)
+target_compile_definitions(offline_rl_test PRIVATE ACAS_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

@@ -1,0 +1,57 @@
+// "It learns": the small preset, trained from scratch, flown through the int8 runtime engine on
+// a held-out set, has far fewer NMACs than the unequipped ownship.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "offline/config/json_schema.h"
+#include "offline/eval/evaluate.h"
+#include "offline/quantize/quantize.h"
+#include "offline/rl/trainer.h"
+#include "runtime/core/mlp/dispatch.h"
+
+namespace acas::offline {
+namespace {
+
+TEST(SmallPreset, TrainedPolicyIsFarSaferThanUnequipped) {
+  TrainConfig config =
+      train_config_from_json(load_json_config(ACAS_SMALL_PRESET, train_config_schema()), "preset");
+  config.threads = 2;
+  const auto dir = std::filesystem::temp_directory_path() / "acas_learns_test";
+  std::filesystem::remove_all(dir);
+  Trainer trainer(config, dir);
+  ASSERT_TRUE(trainer.run({}));
+  const FloatMlp model = trainer.model();
+
+  // Held out: a seed no training or in-training evaluation uses.
+  const std::vector<Encounter> set =
+      generate_uniform_set(config.encounters, config.dynamics, 4000, std::nullopt, 424242, 2)
+          .encounters;
+  FlyOptions options;
+  options.dynamics = config.dynamics;
+  options.threads = 2;
+  const Eigen::MatrixXf calibration = collect_observations(set, float_policy(model), options, 300);
+  const QuantizedModel quantized = quantize(model, calibration, {});
+  const mlp::KernelOps* kernel = nullptr;
+  ASSERT_EQ(mlp::select_kernel(nullptr, mlp::detect_cpu_features(), &kernel),
+            mlp::DispatchStatus::kOk);
+
+  const Metrics unequipped = summarize(set, fly_encounters(set, unequipped_policy(), options));
+  const Metrics int8 =
+      summarize(set, fly_encounters(set, int8_policy(quantized, *kernel), options));
+  const Metrics fp = summarize(set, fly_encounters(set, float_policy(model), options));
+  const double base = unequipped.p[kNmac].value;
+  std::printf(
+      "P(NMAC): unequipped %.4f, float %.4f, int8 %.4f (risk ratio %.3f); "
+      "P(Alert) int8 %.4f, P(Reversal) int8 %.4f\n",
+      base, fp.p[kNmac].value, int8.p[kNmac].value, int8.p[kNmac].value / base,
+      int8.p[kAlert].value, int8.p[kReversal].value);
+  // Conservative bound (docs/results.md has the measured margin): at most a third of the
+  // unequipped rate, with the upper confidence limit, through the int8 path that flies.
+  EXPECT_LT(int8.p[kNmac].hi, base / 3.0);
+  EXPECT_LT(fp.p[kNmac].hi, base / 3.0);
+}
+
+}  // namespace
+}  // namespace acas::offline

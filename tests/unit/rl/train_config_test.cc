@@ -1,0 +1,69 @@
+// Config files: the schema names unknown keys and out-of-range values with their JSON pointer.
+#include "offline/rl/train_config.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "offline/config/json_schema.h"
+
+namespace acas::offline {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    train_config_from_json(nlohmann::json::parse(text), "train.json");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TrainConfig, EmptyConfigIsTheDefaults) {
+  const TrainConfig c = train_config_from_json(nlohmann::json::object(), "x");
+  EXPECT_EQ(c.hidden, (std::vector<std::uint16_t>{64, 64, 64}));
+  EXPECT_EQ(c.reward.alert, -0.01);
+  EXPECT_EQ(c.reward.reversal, -0.05);
+  EXPECT_EQ(c.reward.cease_alert, -0.05);
+}
+
+TEST(TrainConfig, RoundTripsThroughJson) {
+  TrainConfig c;
+  c.hidden = {128, 32};
+  c.learner.target_update = TargetUpdate::kPolyak;
+  c.learner.loss = Loss::kMse;
+  c.encounters.cpa_time_s = {20.0, 30.0};
+  const TrainConfig back = train_config_from_json(to_json(c), "x");
+  EXPECT_EQ(to_json(back), to_json(c));
+  EXPECT_EQ(config_hash(back), config_hash(c));
+  c.seed = 2;
+  EXPECT_NE(config_hash(back), config_hash(c));
+}
+
+TEST(TrainConfig, ErrorsNameTheFileAndThePlace) {
+  std::string e = error_of(R"({"dqn": {"lerning_rate": 0.001}})");
+  EXPECT_NE(e.find("train.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("/dqn/lerning_rate"), std::string::npos) << e;
+  EXPECT_NE(e.find("learning_rate"), std::string::npos) << e;  // the suggestion
+  e = error_of(R"({"reward": {"alert": 0.5}})");
+  EXPECT_NE(e.find("/reward/alert"), std::string::npos) << e;
+  e = error_of(R"({"network": {"hidden": [64, 1024]}})");
+  EXPECT_NE(e.find("/network/hidden/1"), std::string::npos) << e;
+  e = error_of(R"({"encounters": {"cpa_time_s": [40, 20]}})");
+  EXPECT_NE(e.find("/encounters"), std::string::npos) << e;
+  e = error_of(R"({"exploration": {"epsilon_start": 0.1, "epsilon_end": 0.5}})");
+  EXPECT_NE(e.find("/exploration"), std::string::npos) << e;
+  e = error_of(R"({"total_steps": "many"})");
+  EXPECT_NE(e.find("/total_steps"), std::string::npos) << e;
+}
+
+TEST(TrainConfig, ShippedPresetsValidate) {
+  for (const char* name : {"train-small.json", "train-paper.json"}) {
+    const std::string path = std::string(ACAS_CONFIGS_DIR) + "/" + name;
+    EXPECT_NO_THROW(train_config_from_json(load_json_config(path, train_config_schema()), path))
+        << path;
+  }
+}
+
+}  // namespace
+}  // namespace acas::offline
