@@ -1,6 +1,7 @@
 #include "offline/rl/trainer.h"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstring>
@@ -26,6 +27,7 @@ namespace {
 constexpr std::size_t kFeatures = obs::kFeatureCount;
 constexpr std::size_t kActions = advisory::kActionCount;
 constexpr std::size_t kRecentEpisodes = 1000;
+constexpr std::uint16_t kParallelProductWidth = 256;
 constexpr char kCheckpointMagic[8] = {'A', 'C', 'A', 'S', 'C', 'K', 'P', 'T'};
 constexpr std::uint16_t kCheckpointVersion = 1;
 constexpr const char* kCheckpointAdvice =
@@ -142,7 +144,13 @@ struct Trainer::Impl {
         learner(initial_network(c), c.learner),
         replay(c.replay_capacity, kFeatures) {
     validate(config.reward);
-    Eigen::setNbThreads(static_cast<int>(threads));
+    // Eigen's OpenMP products pay off for the wide layers of the paper's network; for small
+    // networks the parallel regions cost more than they save (and spin-waiting OpenMP threads
+    // starve the environment threads on a loaded machine), so those stay single-threaded and
+    // the threads go to the environments only.
+    const std::uint16_t widest =
+        config.hidden.empty() ? 0 : *std::max_element(config.hidden.begin(), config.hidden.end());
+    Eigen::setNbThreads(widest >= kParallelProductWidth ? static_cast<int>(threads) : 1);
     envs.reserve(config.environments);
     for (std::size_t e = 0; e < config.environments; ++e) {
       auto env = std::make_unique<Env>();

@@ -22,3 +22,9 @@ target_include_directories(acas PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(acas PRIVATE acas_rl acas_eval acas_sim acas_config acas_export acas_quantize acas_nnet acas_model acas_blob
   acas_offline_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 acas_project_target(acas)
+# `acas plot` exists only where cairo was found (offline/plot/CMakeLists.txt).
+if(TARGET acas_plot)
+  target_sources(acas PRIVATE plot_command.cc)
+  target_link_libraries(acas PRIVATE acas_plot)
+  target_compile_definitions(acas PRIVATE ACAS_HAVE_PLOT)
+endif()

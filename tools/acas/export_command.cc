@@ -7,10 +7,12 @@
 
 #include "offline/common/atomic_file.h"
 #include "offline/common/csv_rows.h"
+#include "offline/eval/evaluate.h"
 #include "offline/export/blob_writer.h"
 #include "offline/model/float_model_file.h"
 #include "offline/quantize/compare.h"
 #include "offline/quantize/quantize.h"
+#include "offline/sim/encounter_file.h"
 #include "tools/acas/build_info.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
@@ -19,7 +21,8 @@ namespace acas::cli {
 namespace {
 
 struct ExportArgs {
-  std::string model, key, output, calibration_csv, activation = "search", kernel;
+  std::string model, key, output, calibration_csv, calibration_encounters, activation = "search",
+                                                                           kernel;
   std::size_t calibration_random = 10000;
   std::size_t check_random = 10000;
   std::size_t golden = 8;
@@ -58,10 +61,49 @@ void run_export(const ExportArgs& a) {
   const offline::SigningKey key = offline::read_signing_key(a.key);
   const mlp::KernelOps& kernel = choose_kernel(a.kernel);
 
-  const Eigen::MatrixXf calibration =
-      a.calibration_csv.empty()
-          ? offline::random_inputs(model.input(), a.calibration_random, a.seed)
-          : csv_matrix(a.calibration_csv, model.input_dim());
+  // Calibration and check inputs: uniform over the input ranges, a CSV, or (for a trained
+  // policy) the observations the float policy meets flying an encounter set: calibrated on the
+  // first half of the set, checked on the second.
+  Eigen::MatrixXf calibration;
+  Eigen::MatrixXf check;
+  nlohmann::json calibration_json;
+  nlohmann::json check_json;
+  if (!a.calibration_encounters.empty()) {
+    const offline::EncounterSet set = offline::load_encounter_set(a.calibration_encounters);
+    const std::size_t half = set.encounters.size() / 2;
+    if (half == 0) {
+      throw std::invalid_argument(a.calibration_encounters +
+                                  ": needs at least 2 encounters to calibrate and check");
+    }
+    const std::vector<offline::Encounter> first(set.encounters.begin(),
+                                                set.encounters.begin() + half);
+    const std::vector<offline::Encounter> second(set.encounters.begin() + half,
+                                                 set.encounters.end());
+    const offline::PolicyFactory policy = offline::float_policy(model);
+    const std::size_t per_part = std::max<std::size_t>(1, a.calibration_random / 40);
+    calibration = offline::collect_observations(first, policy, {}, per_part);
+    check = offline::collect_observations(second, policy, {}, per_part);
+    calibration_json = {{"kind", "observations in flight"},
+                        {"encounters", a.calibration_encounters},
+                        {"flown", std::min(per_part, half)},
+                        {"count", calibration.cols()}};
+    check_json = {{"kind", "observations in flight, other encounters"},
+                  {"encounters", a.calibration_encounters},
+                  {"count", check.cols()}};
+  } else if (!a.calibration_csv.empty()) {
+    calibration = csv_matrix(a.calibration_csv, model.input_dim());
+    calibration_json = {
+        {"kind", "csv"}, {"path", a.calibration_csv}, {"count", calibration.cols()}};
+  } else {
+    calibration = offline::random_inputs(model.input(), a.calibration_random, a.seed);
+    calibration_json = {
+        {"kind", "uniform in-range"}, {"count", a.calibration_random}, {"seed", a.seed}};
+  }
+  if (check.cols() == 0) {
+    // Judged on inputs the calibration never saw.
+    check = offline::random_inputs(model.input(), a.check_random, a.seed + 1);
+    check_json = {{"kind", "uniform in-range"}, {"count", check.cols()}, {"seed", a.seed + 1}};
+  }
   offline::QuantizeOptions options;
   if (a.activation == "search") {
     // The default: the best of the quantizer's grid on a validation set of its own seed.
@@ -77,8 +119,6 @@ void run_export(const ExportArgs& a) {
   const offline::QuantizedModel quantized =
       offline::quantize(model, calibration, options, &diagnostics);
 
-  // Judged on inputs the calibration never saw.
-  const Eigen::MatrixXf check = offline::random_inputs(model.input(), a.check_random, a.seed + 1);
   const offline::QuantizationReport report =
       offline::compare(model, quantized, check, mlp::to_string(kernel.id));
 
@@ -106,14 +146,9 @@ void run_export(const ExportArgs& a) {
         {"output_names", output_names(model)},
         {"observation_version", model.observation_version()}}},
       {"quantization",
-       {{"calibration", a.calibration_csv.empty() ? nlohmann::json{{"kind", "uniform in-range"},
-                                                                   {"count", a.calibration_random},
-                                                                   {"seed", a.seed}}
-                                                  : nlohmann::json{{"kind", "csv"},
-                                                                   {"path", a.calibration_csv},
-                                                                   {"count", calibration.cols()}}},
+       {{"calibration", calibration_json},
         {"activation", a.activation},
-        {"check", {{"kind", "uniform in-range"}, {"count", report.samples}, {"seed", a.seed + 1}}},
+        {"check", check_json},
         {"kernel", report.kernel},
         {"max_abs_q_error", report.max_abs_error},
         {"mean_abs_q_error", report.mean_abs_error},
@@ -146,8 +181,14 @@ void add_export_command(CLI::App& app) {
   auto* csv = cmd->add_option("--calibration", a->calibration_csv,
                               "CSV of calibration inputs, one column per input")
                   ->check(CLI::ExistingFile);
+  cmd->add_option("--calibration-encounters", a->calibration_encounters,
+                  "Encounter set: calibrate on the observations the float policy meets flying "
+                  "its first half, check on its second half")
+      ->excludes(csv)
+      ->check(CLI::ExistingFile);
   cmd->add_option("--calibration-random", a->calibration_random,
-                  "Without --calibration: this many uniform in-range inputs")
+                  "Without --calibration: this many uniform in-range inputs (with "
+                  "--calibration-encounters: 1/40 of it is the encounters flown per half)")
       ->excludes(csv)
       ->check(CLI::Range(1, 10000000));
   cmd->add_option("--check-random", a->check_random,

@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
   acas::cli::add_encounters_commands(app);
   acas::cli::add_train_command(app);
   acas::cli::add_eval_command(app);
+#ifdef ACAS_HAVE_PLOT
+  acas::cli::add_plot_commands(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

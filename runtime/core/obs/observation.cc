@@ -35,13 +35,17 @@ Direction direction_of(float vn, float ve, float speed) {
 
 }  // namespace
 
+// The ranges put the network's resolution where collisions are decided: a miss distance of
+// 500 ft against one of 1500 ft must be a clear difference in the normalised input (and in int8
+// steps), so hmd, vmd and tau clamp well before their physical limits; beyond them nothing is a
+// threat.
 const std::array<FeatureSpec, kFeatureCount> kFeatureSpecs = {{
     {"rel_x", "ft", -20000.0F, 20000.0F},
     {"rel_y", "ft", -20000.0F, 20000.0F},
-    {"rel_z", "ft", -3000.0F, 3000.0F},
+    {"rel_z", "ft", -2000.0F, 2000.0F},
     {"rel_vx", "ft/s", -1000.0F, 1000.0F},
     {"rel_vy", "ft/s", -1000.0F, 1000.0F},
-    {"rel_vz", "ft/s", -100.0F, 100.0F},
+    {"rel_vz", "ft/s", -60.0F, 60.0F},
     {"range", "ft", 0.0F, 20000.0F},
     {"sin_bearing", "1", -1.0F, 1.0F},
     {"cos_bearing", "1", -1.0F, 1.0F},
@@ -49,11 +53,11 @@ const std::array<FeatureSpec, kFeatureCount> kFeatureSpecs = {{
     {"cos_rel_heading", "1", -1.0F, 1.0F},
     {"own_speed", "ft/s", 0.0F, 600.0F},
     {"intruder_speed", "ft/s", 0.0F, 600.0F},
-    {"own_vz", "ft/s", -100.0F, 100.0F},
-    {"intruder_vz", "ft/s", -100.0F, 100.0F},
-    {"tau", "s", 0.0F, kMaxTauS},
-    {"hmd", "ft", 0.0F, 20000.0F},
-    {"vmd", "ft", -3000.0F, 3000.0F},
+    {"own_vz", "ft/s", -50.0F, 50.0F},
+    {"intruder_vz", "ft/s", -50.0F, 50.0F},
+    {"tau", "s", 0.0F, 60.0F},
+    {"hmd", "ft", 0.0F, 5000.0F},
+    {"vmd", "ft", -1000.0F, 1000.0F},
     {"prev_climb", "1", 0.0F, 1.0F},
     {"prev_vertical_clear", "1", 0.0F, 1.0F},
     {"prev_descend", "1", 0.0F, 1.0F},

@@ -47,10 +47,11 @@ TEST(SmallPreset, TrainedPolicyIsFarSaferThanUnequipped) {
       "P(Alert) int8 %.4f, P(Reversal) int8 %.4f\n",
       base, fp.p[kNmac].value, int8.p[kNmac].value, int8.p[kNmac].value / base,
       int8.p[kAlert].value, int8.p[kReversal].value);
-  // Conservative bound (docs/results.md has the measured margin): at most a third of the
-  // unequipped rate, with the upper confidence limit, through the int8 path that flies.
-  EXPECT_LT(int8.p[kNmac].hi, base / 3.0);
-  EXPECT_LT(fp.p[kNmac].hi, base / 3.0);
+  // Conservative bound (docs/results.md has the measured margin, a risk ratio near 0.08): the
+  // upper confidence limit at most a fifth of the unequipped rate, through the int8 path that
+  // flies and through the float network.
+  EXPECT_LT(int8.p[kNmac].hi, base / 5.0);
+  EXPECT_LT(fp.p[kNmac].hi, base / 5.0);
 }
 
 }  // namespace

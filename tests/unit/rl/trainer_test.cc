@@ -115,7 +115,7 @@ TEST(Trainer, InitialNetworkFollowsTheObservationContract) {
   EXPECT_EQ(net.num_layers(), 8U);
   EXPECT_EQ(net.observation_version(), obs::kObservationVersion);
   EXPECT_EQ(net.input().lo[obs::kTau], 0.0F);
-  EXPECT_EQ(net.input().hi[obs::kTau], obs::kMaxTauS);
+  EXPECT_EQ(net.input().hi[obs::kTau], obs::kFeatureSpecs[obs::kTau].hi);
 }
 
 }  // namespace
