@@ -11,3 +11,11 @@ if(NOT ACAS_SANITIZE)
       -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=memalign,--wrap=aligned_alloc,--wrap=posix_memalign)
   endif()
 endif()
+
+# The training CLI end to end: SIGKILL and resume, bad config (host builds: it runs the real
+# binary for a few seconds of training).
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME train_cli_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.sh $<TARGET_FILE:acas>)
+  set_tests_properties(train_cli_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
+endif()
