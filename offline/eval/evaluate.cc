@@ -127,8 +127,9 @@ Proportion wilson(std::size_t count, std::size_t total) {
   const double center = (phat + z * z / (2.0 * n)) / denom;
   const double half = z * std::sqrt(phat * (1.0 - phat) / n + z * z / (4.0 * n * n)) / denom;
   p.value = phat;
-  p.lo = std::max(0.0, center - half);
-  p.hi = std::min(1.0, center + half);
+  // At 0 and at n the interval ends exactly at 0 and 1; rounding must not move them.
+  p.lo = count == 0 ? 0.0 : std::max(0.0, center - half);
+  p.hi = count == total ? 1.0 : std::min(1.0, center + half);
   return p;
 }
 

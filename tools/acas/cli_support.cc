@@ -4,12 +4,14 @@
 #include <cstdlib>
 #include <ctime>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
 #include "offline/common/atomic_file.h"
 #include "offline/export/signing_key.h"
 #include "runtime/core/mlp/dispatch.h"
+#include "tools/acas/build_info.h"
 
 namespace acas::cli {
 
@@ -64,6 +66,25 @@ std::string utc_now() {
   std::ostringstream out;
   out << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
   return out.str();
+}
+
+nlohmann::json provenance(const nlohmann::json& source) {
+  return {{"created_utc", utc_now()},
+          {"toolchain", {{"name", "acas"}, {"version", kVersion}, {"git_commit", kGitCommit}}},
+          {"source", source}};
+}
+
+void print_export_report(const std::string& path, const offline::ExportResult& result,
+                         const offline::Calibration& calibration, const offline::SigningKey& key) {
+  const offline::QuantizationReport& r = result.report;
+  std::cout << std::setprecision(6) << "quantized on " << calibration.inputs.cols()
+            << " calibration inputs (" << calibration.inputs_source.value("kind", std::string("?"))
+            << ")\n"
+            << "int8 vs float on " << r.samples << " held-out inputs (kernel " << r.kernel
+            << "): same action " << 100.0 * r.agreement_rate << "%, max |Q_int8 - Q_float| "
+            << r.max_abs_error << ", mean " << r.mean_abs_error << "\n"
+            << "wrote " << path << " (" << result.blob.size() << " bytes, " << result.golden
+            << " golden vectors, key id " << hex(blob::key_id(key.public_key)) << ")\n";
 }
 
 }  // namespace acas::cli

@@ -3,9 +3,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "offline/export/exporter.h"
 #include "runtime/core/blob/blob_loader.h"
 #include "runtime/core/mlp/kernel.h"
 
@@ -25,6 +27,14 @@ ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
                    const mlp::KernelOps& kernel);
 
 std::string hex(std::span<const std::uint8_t> bytes);
+
+// The manifest fields every blob the CLI writes carries: creation time, toolchain version and
+// commit, and `source` (what it was made from).
+nlohmann::json provenance(const nlohmann::json& source);
+
+// What export wrote: calibration, the int8-vs-float agreement on the check inputs, the file.
+void print_export_report(const std::string& path, const offline::ExportResult& result,
+                         const offline::Calibration& calibration, const offline::SigningKey& key);
 
 // Now, as ISO 8601 UTC ("2026-12-13T14:05:00Z"), for manifests and file metadata.
 std::string utc_now();

@@ -85,7 +85,10 @@ void run_eval(const EvalArgs& a) {
   nlohmann::json policy_json;
   if (is_float_model(bytes)) {
     float_model = offline::load_float_model(a.model);
-    policy = offline::float_policy(float_model);  // checks the observation contract
+    offline::check_observation_contract(static_cast<std::size_t>(float_model.input_dim()),
+                                        static_cast<std::size_t>(float_model.output_dim()),
+                                        float_model.observation_version(), a.model);
+    policy = offline::float_policy(float_model);
     if (!a.use_float) {
       // Calibrated on what the float policy itself observes in flight.
       const Eigen::MatrixXf calibration =
@@ -105,7 +108,11 @@ void run_eval(const EvalArgs& a) {
     if (a.pubkey.empty()) {
       throw std::invalid_argument(a.model + " is a blob: give its public key with --pubkey");
     }
-    policy = offline::blob_policy(bytes, offline::read_public_key(a.pubkey), kernel);
+    try {
+      policy = offline::blob_policy(bytes, offline::read_public_key(a.pubkey), kernel);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(a.model + ": " + e.what());
+    }
     policy_json = {{"path", "int8"}, {"blob", a.model}};
   }
   const std::string described = policy()->describe();

@@ -1,19 +1,13 @@
-#include <chrono>
-#include <ctime>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "offline/common/atomic_file.h"
 #include "offline/common/csv_rows.h"
-#include "offline/eval/evaluate.h"
-#include "offline/export/blob_writer.h"
+#include "offline/export/exporter.h"
 #include "offline/model/float_model_file.h"
 #include "offline/quantize/compare.h"
-#include "offline/quantize/quantize.h"
 #include "offline/sim/encounter_file.h"
-#include "tools/acas/build_info.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
 
@@ -30,25 +24,6 @@ struct ExportArgs {
   double percentile = 99.99;
 };
 
-// Names of the advisories for the two output contracts the project knows: the 9 combined actions
-// of the DQN (DESIGN.md, "Actions") and the 5 advisories of the public ACAS Xu networks.
-std::vector<std::string> output_names(const offline::FloatMlp& model) {
-  if (model.output_dim() == 9 && model.rule() == mlp::OutputRule::kArgMax) {
-    std::vector<std::string> names;
-    for (const char* v : {"CLIMB", "CLEAR", "DESCEND"}) {
-      for (const char* h : {"LEFT", "CLEAR", "RIGHT"}) {
-        names.push_back(std::string(v) + "/" + h);
-      }
-    }
-    names[4] = "COC";
-    return names;
-  }
-  if (model.output_dim() == 5 && model.rule() == mlp::OutputRule::kArgMin) {
-    return {"COC", "weak left", "weak right", "strong left", "strong right"};
-  }
-  return {};
-}
-
 Eigen::MatrixXf csv_matrix(const std::string& path, Eigen::Index inputs) {
   const offline::CsvRows rows = offline::read_csv_rows(path, static_cast<std::size_t>(inputs));
   return Eigen::Map<const Eigen::MatrixXf>(rows.values.data(), inputs,
@@ -61,110 +36,38 @@ void run_export(const ExportArgs& a) {
   const offline::SigningKey key = offline::read_signing_key(a.key);
   const mlp::KernelOps& kernel = choose_kernel(a.kernel);
 
-  // Calibration and check inputs: uniform over the input ranges, a CSV, or (for a trained
-  // policy) the observations the float policy meets flying an encounter set: calibrated on the
-  // first half of the set, checked on the second.
-  Eigen::MatrixXf calibration;
-  Eigen::MatrixXf check;
-  nlohmann::json calibration_json;
-  nlohmann::json check_json;
+  // Calibration and check inputs: the observations a trained policy meets in flight, a CSV, or
+  // uniform over the input ranges; the check inputs are never the calibration inputs.
+  offline::Calibration calibration;
   if (!a.calibration_encounters.empty()) {
     const offline::EncounterSet set = offline::load_encounter_set(a.calibration_encounters);
-    const std::size_t half = set.encounters.size() / 2;
-    if (half == 0) {
-      throw std::invalid_argument(a.calibration_encounters +
-                                  ": needs at least 2 encounters to calibrate and check");
-    }
-    const std::vector<offline::Encounter> first(set.encounters.begin(),
-                                                set.encounters.begin() + half);
-    const std::vector<offline::Encounter> second(set.encounters.begin() + half,
-                                                 set.encounters.end());
-    const offline::PolicyFactory policy = offline::float_policy(model);
-    const std::size_t per_part = std::max<std::size_t>(1, a.calibration_random / 40);
-    calibration = offline::collect_observations(first, policy, {}, per_part);
-    check = offline::collect_observations(second, policy, {}, per_part);
-    calibration_json = {{"kind", "observations in flight"},
-                        {"encounters", a.calibration_encounters},
-                        {"flown", std::min(per_part, half)},
-                        {"count", calibration.cols()}};
-    check_json = {{"kind", "observations in flight, other encounters"},
-                  {"encounters", a.calibration_encounters},
-                  {"count", check.cols()}};
+    calibration = offline::in_flight_calibration(
+        model, set.encounters, std::max<std::size_t>(1, a.calibration_random / 40), {},
+        a.calibration_encounters);
   } else if (!a.calibration_csv.empty()) {
-    calibration = csv_matrix(a.calibration_csv, model.input_dim());
-    calibration_json = {
-        {"kind", "csv"}, {"path", a.calibration_csv}, {"count", calibration.cols()}};
+    calibration.inputs = csv_matrix(a.calibration_csv, model.input_dim());
+    calibration.inputs_source = {
+        {"kind", "csv"}, {"path", a.calibration_csv}, {"count", calibration.inputs.cols()}};
   } else {
-    calibration = offline::random_inputs(model.input(), a.calibration_random, a.seed);
-    calibration_json = {
+    calibration.inputs = offline::random_inputs(model.input(), a.calibration_random, a.seed);
+    calibration.inputs_source = {
         {"kind", "uniform in-range"}, {"count", a.calibration_random}, {"seed", a.seed}};
   }
-  if (check.cols() == 0) {
-    // Judged on inputs the calibration never saw.
-    check = offline::random_inputs(model.input(), a.check_random, a.seed + 1);
-    check_json = {{"kind", "uniform in-range"}, {"count", check.cols()}, {"seed", a.seed + 1}};
+  if (calibration.check.cols() == 0) {
+    calibration.check = offline::random_inputs(model.input(), a.check_random, a.seed + 1);
+    calibration.check_source = {
+        {"kind", "uniform in-range"}, {"count", a.check_random}, {"seed", a.seed + 1}};
   }
-  offline::QuantizeOptions options;
-  if (a.activation == "search") {
-    // The default: the best of the quantizer's grid on a validation set of its own seed.
-    options.search = true;
-  } else if (a.activation == "percentile") {
-    options.activation = offline::ActivationCalibration::kPercentile;
-    options.percentile = a.percentile;
-  } else if (a.activation != "max") {
-    throw std::invalid_argument("--activation must be search, max or percentile, not '" +
-                                a.activation + "'");
-  }
-  offline::QuantizeDiagnostics diagnostics;
-  const offline::QuantizedModel quantized =
-      offline::quantize(model, calibration, options, &diagnostics);
-
-  const offline::QuantizationReport report =
-      offline::compare(model, quantized, check, mlp::to_string(kernel.id));
-
-  const std::size_t golden =
-      std::min<std::size_t>(a.golden, static_cast<std::size_t>(check.cols()));
-  offline::BlobContents contents;
-  contents.model = &quantized;
-  contents.golden_inputs.assign(check.data(), check.data() + golden * check.rows());
-
-  const nlohmann::json manifest = {
-      {"format", "acas-blob-manifest/1"},
-      {"created_utc", utc_now()},
-      {"toolchain", {{"name", "acas"}, {"version", kVersion}, {"git_commit", kGitCommit}}},
-      {"source", {{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}}},
-      {"model",
-       {{"dims",
-         [&] {
-           std::vector<int> dims{static_cast<int>(model.input_dim())};
-           for (const auto& layer : model.layers()) {
-             dims.push_back(static_cast<int>(layer.weights.rows()));
-           }
-           return dims;
-         }()},
-        {"output_rule", model.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin"},
-        {"output_names", output_names(model)},
-        {"observation_version", model.observation_version()}}},
-      {"quantization",
-       {{"calibration", calibration_json},
-        {"activation", a.activation},
-        {"check", check_json},
-        {"kernel", report.kernel},
-        {"max_abs_q_error", report.max_abs_error},
-        {"mean_abs_q_error", report.mean_abs_error},
-        {"action_agreement", report.agreement_rate}}},
-      {"golden", {{"count", golden}, {"from", "first rows of the check set"}}}};
-  contents.manifest_json = manifest.dump();
-  const std::vector<std::uint8_t> bytes = offline::write_blob(contents, key);
-  offline::write_file_atomically(a.output, std::as_bytes(std::span(bytes)));
-
-  std::cout << std::setprecision(6) << "quantized " << a.model << " on " << calibration.cols()
-            << " calibration inputs\n"
-            << "int8 vs float on " << report.samples << " held-out inputs (kernel " << report.kernel
-            << "): same action " << 100.0 * report.agreement_rate << "%, max |Q_int8 - Q_float| "
-            << report.max_abs_error << ", mean " << report.mean_abs_error << "\n"
-            << "wrote " << a.output << " (" << bytes.size() << " bytes, " << golden
-            << " golden vectors, key id " << hex(blob::key_id(key.public_key)) << ")\n";
+  offline::ExportSettings settings;
+  settings.activation = a.activation;
+  settings.percentile = a.percentile;
+  settings.golden = a.golden;
+  settings.kernel = &kernel;
+  settings.provenance =
+      provenance({{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}});
+  const offline::ExportResult result = offline::export_blob(model, calibration, key, settings);
+  offline::write_file_atomically(a.output, std::as_bytes(std::span(result.blob)));
+  print_export_report(a.output, result, calibration, key);
 }
 
 }  // namespace

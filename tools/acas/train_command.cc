@@ -4,16 +4,20 @@
 #include <iostream>
 #include <sstream>
 
+#include "offline/common/atomic_file.h"
 #include "offline/common/progress.h"
 #include "offline/config/json_schema.h"
+#include "offline/export/exporter.h"
 #include "offline/rl/trainer.h"
+#include "offline/sim/uniform_generator.h"
+#include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
 
 namespace acas::cli {
 namespace {
 
 struct TrainArgs {
-  std::string config, output;
+  std::string config, output, export_key;
   int threads = -1;
 };
 
@@ -30,6 +34,35 @@ std::string status_text(const offline::TrainStatus& s) {
     out << "  eval P(NMAC) " << s.last_eval["p_nmac"]["value"].get<double>();
   }
   return out.str();
+}
+
+// The trained policy as a signed blob, through the same exporter as `acas export`: calibrated on
+// the observations it meets flying encounters it was neither trained nor evaluated on.
+void export_trained(const TrainArgs& a, const offline::TrainConfig& config,
+                    const offline::FloatMlp& model) {
+  constexpr std::size_t kEncounters = 400;
+  const std::uint64_t seed = config.evaluation.seed + 1;
+  const std::vector<offline::Encounter> encounters =
+      offline::generate_uniform_set(config.encounters, config.dynamics, kEncounters, std::nullopt,
+                                    seed, config.threads)
+          .encounters;
+  const offline::Calibration calibration =
+      offline::in_flight_calibration(model, encounters, kEncounters / 2, config.dynamics,
+                                     "uniform generator, seed " + std::to_string(seed));
+  const offline::SigningKey key = offline::read_signing_key(a.export_key);
+  const std::string model_path = a.output + "/model.fmlp";
+  offline::ExportSettings settings;
+  settings.provenance = provenance({{"float_model", model_path},
+                                    {"sha256", hex(blob::sha256(offline::read_file(model_path)))},
+                                    {"training",
+                                     {{"config_hash", offline::config_hash(config)},
+                                      {"seed", config.seed},
+                                      {"steps", config.total_steps},
+                                      {"reward", offline::to_json(config)["reward"]}}}});
+  const offline::ExportResult result = offline::export_blob(model, calibration, key, settings);
+  const std::string path = a.output + "/model.blob";
+  offline::write_file_atomically(path, std::as_bytes(std::span(result.blob)));
+  print_export_report(path, result, calibration, key);
 }
 
 void run_train(const TrainArgs& a) {
@@ -55,6 +88,9 @@ void run_train(const TrainArgs& a) {
                              "/checkpoint.bin: run the same command again to continue");
   }
   std::cout << "wrote " << a.output << "/model.fmlp (float model), log.jsonl, config.json\n";
+  if (!a.export_key.empty()) {
+    export_trained(a, config, trainer.model());
+  }
 }
 
 }  // namespace
@@ -68,6 +104,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("-o,--output", a->output, "Run directory")->required();
   cmd->add_option("--threads", a->threads, "Override the config's thread count (0: all)")
       ->check(CLI::Range(0, 256));
+  cmd->add_option("--export-key", a->export_key,
+                  "After training, also write RUN/model.blob signed with this key")
+      ->check(CLI::ExistingFile);
   cmd->callback([a] { run_train(*a); });
 }
 

@@ -1,0 +1,113 @@
+#include "offline/export/exporter.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "offline/eval/evaluate.h"
+#include "offline/export/blob_writer.h"
+#include "offline/quantize/quantize.h"
+#include "runtime/core/mlp/dispatch.h"
+
+namespace acas::offline {
+
+Calibration in_flight_calibration(const FloatMlp& model, const std::vector<Encounter>& encounters,
+                                  std::size_t per_half, const DynamicsConfig& dynamics,
+                                  const std::string& source) {
+  const std::size_t half = encounters.size() / 2;
+  if (half == 0) {
+    throw std::invalid_argument(source + ": needs at least 2 encounters to calibrate and check");
+  }
+  const std::vector<Encounter> first(encounters.begin(),
+                                     encounters.begin() + static_cast<std::ptrdiff_t>(half));
+  const std::vector<Encounter> second(encounters.begin() + static_cast<std::ptrdiff_t>(half),
+                                      encounters.end());
+  const PolicyFactory policy = float_policy(model);
+  FlyOptions options;
+  options.dynamics = dynamics;
+  Calibration c;
+  c.inputs = collect_observations(first, policy, options, per_half);
+  c.check = collect_observations(second, policy, options, per_half);
+  c.inputs_source = {{"kind", "observations in flight"},
+                     {"encounters", source},
+                     {"flown", std::min(per_half, half)},
+                     {"count", c.inputs.cols()}};
+  c.check_source = {{"kind", "observations in flight, other encounters"},
+                    {"encounters", source},
+                    {"flown", std::min(per_half, encounters.size() - half)},
+                    {"count", c.check.cols()}};
+  return c;
+}
+
+std::vector<std::string> output_names(const FloatMlp& model) {
+  if (model.output_dim() == 9 && model.rule() == mlp::OutputRule::kArgMax) {
+    std::vector<std::string> names;
+    for (const char* v : {"CLIMB", "CLEAR", "DESCEND"}) {
+      for (const char* h : {"LEFT", "CLEAR", "RIGHT"}) {
+        names.push_back(std::string(v) + "/" + h);
+      }
+    }
+    names[4] = "COC";
+    return names;
+  }
+  if (model.output_dim() == 5 && model.rule() == mlp::OutputRule::kArgMin) {
+    return {"COC", "weak left", "weak right", "strong left", "strong right"};
+  }
+  return {};
+}
+
+ExportResult export_blob(const FloatMlp& model, const Calibration& calibration,
+                         const SigningKey& key, const ExportSettings& settings) {
+  QuantizeOptions options;
+  if (settings.activation == "search") {
+    // The default: the best of the quantizer's grid on a validation set of its own seed.
+    options.search = true;
+  } else if (settings.activation == "percentile") {
+    options.activation = ActivationCalibration::kPercentile;
+    options.percentile = settings.percentile;
+  } else if (settings.activation == "max") {
+    options.activation = ActivationCalibration::kMax;
+  } else {
+    throw std::invalid_argument("activation must be search, max or percentile, not '" +
+                                settings.activation + "'");
+  }
+  QuantizeDiagnostics diagnostics;
+  const QuantizedModel quantized = quantize(model, calibration.inputs, options, &diagnostics);
+  const char* kernel = settings.kernel != nullptr ? mlp::to_string(settings.kernel->id) : nullptr;
+  ExportResult result;
+  result.report = compare(model, quantized, calibration.check, kernel);
+
+  result.golden =
+      std::min<std::size_t>(settings.golden, static_cast<std::size_t>(calibration.check.cols()));
+  BlobContents contents;
+  contents.model = &quantized;
+  contents.golden_inputs.assign(
+      calibration.check.data(),
+      calibration.check.data() + result.golden * calibration.check.rows());
+
+  std::vector<int> dims{static_cast<int>(model.input_dim())};
+  for (const DenseLayer& layer : model.layers()) {
+    dims.push_back(static_cast<int>(layer.weights.rows()));
+  }
+  result.manifest = {
+      {"format", "acas-blob-manifest/1"},
+      {"model",
+       {{"dims", dims},
+        {"output_rule", model.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin"},
+        {"output_names", output_names(model)},
+        {"observation_version", model.observation_version()}}},
+      {"quantization",
+       {{"calibration", calibration.inputs_source},
+        {"activation", settings.activation},
+        {"check", calibration.check_source},
+        {"kernel", result.report.kernel},
+        {"max_abs_q_error", result.report.max_abs_error},
+        {"mean_abs_q_error", result.report.mean_abs_error},
+        {"action_agreement", result.report.agreement_rate}}},
+      {"golden", {{"count", result.golden}, {"from", "first rows of the check set"}}}};
+  result.manifest.update(settings.provenance);
+  contents.manifest_json = result.manifest.dump();
+  result.blob = write_blob(contents, key);
+  return result;
+}
+
+}  // namespace acas::offline
