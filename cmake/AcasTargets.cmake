@@ -24,15 +24,17 @@ function(acas_project_target target)
   acas_common_flags(${target})
   if(ACAS_OFFLINE_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
-    # GCC 12 with the wide ISA reports two false positives in its own headers: the deliberately
-    # undefined registers of the AVX-512 intrinsics (_mm512_undefined_*) as Eigen inlines them
-    # (GCC PR 105593), and overlapping copies in std::string's operator+ at -O3 (PR 105329);
-    # both are fixed in GCC 13. The flight code keeps these warnings; they are off only for the
-    # native-ISA targets.
+    # GCC 12 flags the deliberately undefined registers of its own AVX-512 intrinsics headers
+    # (_mm512_undefined_*) as Eigen inlines them (GCC PR 105593, fixed in GCC 13). The flight
+    # code keeps these warnings; they are off only for the native-ISA targets.
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-      target_compile_options(${target} PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized
-        -Wno-restrict)
+      target_compile_options(${target} PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)
     endif()
+  endif()
+  # GCC 12 at -O3 reports overlapping copies inside std::string's operator+ (its own header,
+  # PR 105329, fixed in GCC 13). The flight code uses no std::string and keeps the warning.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
   endif()
 endfunction()
 

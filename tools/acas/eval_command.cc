@@ -47,6 +47,8 @@ bool is_float_model(const std::vector<std::uint8_t>& bytes) {
   return bytes.size() >= 8 && std::memcmp(bytes.data(), offline::kFloatModelMagic, 8) == 0;
 }
 
+constexpr int kPolicyColumn = 48;
+
 std::string cell(const offline::Proportion& p) {
   std::ostringstream out;
   out << std::setprecision(4) << p.value << " [" << p.lo << ", " << p.hi << "]";
@@ -58,6 +60,7 @@ offline::Metrics fly(const std::string& label, const std::vector<offline::Encoun
   offline::Progress progress(label, encounters.size());
   options.progress = [&](std::size_t done) { progress.update(done); };
   const auto outcomes = offline::fly_encounters(encounters, policy, options);
+  progress.update(encounters.size());
   progress.finish();
   return offline::summarize(encounters, outcomes);
 }
@@ -127,13 +130,13 @@ void run_eval(const EvalArgs& a) {
 
   std::cout << std::setprecision(4) << "\n"
             << a.encounters << ": " << equipped.encounters << " encounters\n"
-            << std::left << std::setw(34) << "policy" << std::setw(28) << "P(NMAC) [95% CI]"
-            << std::setw(28) << "P(Alert)"
+            << std::left << std::setw(kPolicyColumn) << "policy" << std::setw(28)
+            << "P(NMAC) [95% CI]" << std::setw(28) << "P(Alert)"
             << "P(Reversal)\n"
-            << std::setw(34) << described << std::setw(28) << cell(equipped.p[offline::kNmac])
-            << std::setw(28) << cell(equipped.p[offline::kAlert])
-            << cell(equipped.p[offline::kReversal]) << "\n"
-            << std::setw(34) << "unequipped (always COC)" << std::setw(28)
+            << std::setw(kPolicyColumn) << described << std::setw(28)
+            << cell(equipped.p[offline::kNmac]) << std::setw(28)
+            << cell(equipped.p[offline::kAlert]) << cell(equipped.p[offline::kReversal]) << "\n"
+            << std::setw(kPolicyColumn) << "unequipped (always COC)" << std::setw(28)
             << cell(unequipped.p[offline::kNmac]) << std::setw(28)
             << cell(unequipped.p[offline::kAlert]) << cell(unequipped.p[offline::kReversal]) << "\n"
             << "risk ratio P(NMAC | equipped) / P(NMAC | unequipped) = " << risk_ratio << "\n"
