@@ -13,6 +13,12 @@ if(ACAS_BUILD_OFFLINE)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
   find_package(nlohmann_json 3.10 REQUIRED)
   find_package(CLI11 2.0 REQUIRED)
+  # Eigen runs its large matrix products on OpenMP threads when compiled with it (training the
+  # paper-size network). Optional: without it the same code runs them on one thread.
+  find_package(OpenMP)
+  if(NOT OpenMP_CXX_FOUND)
+    message(STATUS "OpenMP not found: Eigen's products in training run on one thread")
+  endif()
 endif()
 
 if(ACAS_BUILD_TESTS)

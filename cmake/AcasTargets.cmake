@@ -31,6 +31,13 @@ function(acas_project_target target)
       target_compile_options(${target} PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)
     endif()
   endif()
+  # OpenMP on every offline target or none: Eigen's product code differs with and without it,
+  # and the linker keeps one instantiation for the whole program. Passed to the link as a flag,
+  # so that a static build gets the static libgomp.
+  if(OpenMP_CXX_FOUND)
+    target_compile_options(${target} PRIVATE ${OpenMP_CXX_FLAGS})
+    target_link_options(${target} PRIVATE ${OpenMP_CXX_FLAGS})
+  endif()
   # GCC 12 at -O3 reports overlapping copies inside std::string's operator+ (its own header,
   # PR 105329, fixed in GCC 13). The flight code uses no std::string and keeps the warning.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

@@ -71,6 +71,14 @@ void fly_chunk(const std::vector<Encounter>& encounters, std::size_t begin, std:
 std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encounters,
                                              const PolicyFactory& policy,
                                              const FlyOptions& options) {
+  // The workers are the parallelism here: Eigen products inside them stay on their own thread
+  // (each would otherwise start an OpenMP team of its own and oversubscribe the cores).
+  const int eigen_threads = Eigen::nbThreads();
+  Eigen::setNbThreads(1);
+  struct Restore {
+    int threads;
+    ~Restore() { Eigen::setNbThreads(threads); }
+  } restore{eigen_threads};
   std::vector<EncounterOutcome> out(encounters.size());
   const std::size_t chunk = policy()->max_batch();
   const std::size_t chunks = (encounters.size() + chunk - 1) / chunk;

@@ -6,11 +6,9 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 configure_file(train_schema.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/offline/rl/train_schema.h
   @ONLY)
 
-find_package(OpenMP REQUIRED)
 add_library(acas_rl STATIC reward.cc q_learner.cc train_config.cc trainer.cc)
 target_include_directories(acas_rl PUBLIC ${PROJECT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-# Eigen's matrix products use OpenMP threads (Eigen::setNbThreads) when compiled with it.
 target_link_libraries(acas_rl PUBLIC acas_eval acas_sim acas_config acas_model acas_blob
-  acas_offline_common OpenMP::OpenMP_CXX)
+  acas_offline_common)
 acas_project_target(acas_rl)
