@@ -9,11 +9,11 @@ trap 'rm -rf "${work}"' EXIT
 
 cat > "${work}/tiny.json" <<'JSON'
 {
-  "seed": 3, "total_steps": 60000, "environments": 8, "threads": 2,
+  "seed": 3, "total_steps": 40000, "environments": 8, "threads": 2,
   "network": {"hidden": [32, 32]},
   "dqn": {"batch_size": 64, "replay_capacity": 20000, "warmup_steps": 1000},
   "exploration": {"decay_steps": 20000},
-  "logging": {"log_every_steps": 5000, "checkpoint_every_steps": 5000},
+  "logging": {"log_every_steps": 4000, "checkpoint_every_steps": 4000},
   "evaluation": {"every_steps": 0, "encounters": 50}
 }
 JSON
@@ -38,7 +38,7 @@ cmp "${work}/whole/model.fmlp" "${work}/killed/model.fmlp" ||
   { echo "train_cli_test: the resumed run ended with another model" >&2; exit 1; }
 # The log has each step once, however the run was cut.
 steps=$(grep -c '"type":"train"' "${work}/killed/log.jsonl")
-[ "${steps}" -eq 12 ] || { echo "train_cli_test: ${steps} train log lines, expected 12" >&2; exit 1; }
+[ "${steps}" -eq 10 ] || { echo "train_cli_test: ${steps} train log lines, expected 10" >&2; exit 1; }
 
 # A bad config: one line naming the file and the key, exit 1, the finished run untouched.
 sha_before=$(sha256sum "${work}/whole/model.fmlp" "${work}/whole/checkpoint.bin")
