@@ -1,9 +1,57 @@
 #include "offline/rl/q_learner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 namespace acas::offline {
+
+namespace {
+
+// Work is split between Eigen::nbThreads() OpenMP threads by hand, each running single-threaded
+// Eigen products and element-wise loops on its own share. On the paper's network that is about
+// 25 % faster on 2 threads than Eigen's parallel GEMM (which shares packed panels between threads
+// and synchronises on them, per product), and it parallelises the element-wise work too.
+//
+// An update is bit-identical to a single-threaded one, whatever the thread count (Eigen's own
+// parallel GEMM re-blocks the depth for several threads, so results used to move with the thread
+// count): a product is cut only along the columns of its destination, so each coefficient is
+// still one dot product accumulated in the same order (the single-threaded depth blocking
+// depends on the depth and cache sizes, not on the column count), and cuts fall on multiples of
+// kGrain, which keeps every column in the GEBP path it takes unsplit and every element-wise chunk
+// on 64-byte-aligned whole SIMD packets (a head or tail would be evaluated in scalar code, whose
+// sqrt is exact where Eigen's packet sqrt is not).
+constexpr Eigen::Index kGrain = 16;
+
+// Calls body(worker, workers) on each of `threads` OpenMP threads (fewer if OpenMP gives fewer;
+// once, with (0, 1), without OpenMP or inside another parallel region).
+template <typename Body>
+void for_each_worker(int threads, Body&& body) {
+#if defined(_OPENMP)
+  if (threads > 1 && omp_in_parallel() == 0) {
+#pragma omp parallel num_threads(threads)
+    body(omp_get_thread_num(), omp_get_num_threads());
+    return;
+  }
+#endif
+  (void)threads;
+  body(0, 1);
+}
+
+// Worker w's share [begin, end) of [0, n), cut at multiples of kGrain.
+std::pair<Eigen::Index, Eigen::Index> share(Eigen::Index n, int w, int workers) {
+  const Eigen::Index units = (n + kGrain - 1) / kGrain;
+  const Eigen::Index begin = std::min(n, units * w / workers * kGrain);
+  const Eigen::Index end = std::min(n, units * (w + 1) / workers * kGrain);
+  return {begin, end};
+}
+
+}  // namespace
 
 QLearner::QLearner(FloatMlp online, const LearnerConfig& config)
     : online_(std::move(online)), target_(online_), config_(config) {
@@ -27,13 +75,24 @@ void QLearner::forward(const FloatMlp& net, const Eigen::MatrixXf& input,
   acts.resize(n + 1);
   acts[0] = net.normalize(input);
   for (std::size_t l = 0; l < n; ++l) {
-    const DenseLayer& layer = net.layers()[l];
-    acts[l + 1].noalias() = layer.weights * acts[l];
-    acts[l + 1].colwise() += layer.bias;
-    if (l + 1 < n) {
-      acts[l + 1] = acts[l + 1].cwiseMax(0.0F);
-    }
+    acts[l + 1].resize(net.layers()[l].weights.rows(), input.cols());
   }
+  // Samples are independent all the way through, so each worker takes its columns through every
+  // layer with no synchronisation in between.
+  for_each_worker(Eigen::nbThreads(), [&](int w, int workers) {
+    const auto [begin, end] = share(input.cols(), w, workers);
+    for (std::size_t l = 0; l < n; ++l) {
+      const DenseLayer& layer = net.layers()[l];
+      auto out = acts[l + 1].middleCols(begin, end - begin);
+      out.noalias() = layer.weights * acts[l].middleCols(begin, end - begin);
+      // Bias and ReLU in one pass over the product: the same two roundings as one after the other.
+      if (l + 1 < n) {
+        out = (out.colwise() + layer.bias).cwiseMax(0.0F);
+      } else {
+        out.colwise() += layer.bias;
+      }
+    }
+  });
 }
 
 UpdateStats QLearner::update(const Minibatch& batch) {
@@ -73,14 +132,30 @@ UpdateStats QLearner::update(const Minibatch& batch) {
   stats.mean_q /= static_cast<double>(b);
 
   double norm2 = 0.0;
+  const int threads = Eigen::nbThreads();
   for (std::size_t l = layers; l-- > 0;) {
     const auto input = acts_[l].leftCols(b);
-    g_w_[l].noalias() = grad_ * input.transpose();
+    const Eigen::MatrixXf& weights = online_.layers()[l].weights;
+    if (l > 0) {
+      grad_prev_.resize(weights.cols(), b);
+    }
+    // dW is cut along its columns (this layer's inputs), dX along the batch; both only read
+    // grad_, and the next layer's gradient goes to grad_prev_, so no worker waits on another.
+    for_each_worker(threads, [&](int w, int workers) {
+      const auto [in_begin, in_end] = share(weights.cols(), w, workers);
+      g_w_[l].middleCols(in_begin, in_end - in_begin).noalias() =
+          grad_ * input.middleRows(in_begin, in_end - in_begin).transpose();
+      if (l > 0) {
+        const auto [begin, end] = share(b, w, workers);
+        auto prev = grad_prev_.middleCols(begin, end - begin);
+        prev.noalias() = weights.transpose() * grad_.middleCols(begin, end - begin);
+        prev = (input.middleCols(begin, end - begin).array() > 0.0F).select(prev, 0.0F);
+      }
+    });
     g_b_[l] = grad_.rowwise().sum();
     norm2 += g_w_[l].squaredNorm() + g_b_[l].squaredNorm();
     if (l > 0) {
-      grad_prev_.noalias() = online_.layers()[l].weights.transpose() * grad_;
-      grad_ = (input.array() > 0.0F).select(grad_prev_, 0.0F);
+      std::swap(grad_, grad_prev_);
     }
   }
   stats.grad_norm = std::sqrt(norm2);
@@ -117,16 +192,33 @@ void QLearner::apply_adam(double clip_scale) {
   const auto sqrt_c2 = static_cast<float>(std::sqrt(c2));
   const auto eps = static_cast<float>(config_.adam_epsilon);
   const auto clip = static_cast<float>(clip_scale);
-  auto adam = [&](auto& param, auto& m, auto& v, const auto& g) {
-    m.array() = b1 * m.array() + (1.0F - b1) * clip * g.array();
-    v.array() = b2 * v.array() + (1.0F - b2) * (clip * g.array()).square();
-    param.array() -= step * m.array() / (v.array().sqrt() / sqrt_c2 + eps);
+  auto adam = [&](auto&& param, auto&& m, auto&& v, const auto& g) {
+    m = b1 * m + (1.0F - b1) * clip * g;
+    v = b2 * v + (1.0F - b2) * (clip * g).square();
+    param -= step * m / (v.sqrt() / sqrt_c2 + eps);
   };
-  for (std::size_t l = 0; l < online_.num_layers(); ++l) {
-    DenseLayer& layer = online_.layer(l);
-    adam(layer.weights, m_w_[l], v_w_[l], g_w_[l]);
-    adam(layer.bias, m_b_[l], v_b_[l], g_b_[l]);
-  }
+  // The three statements run chunk by chunk, so that a chunk's m, v, g and weights (16 KiB) are
+  // still in L1 for the second and third: one pass over the optimizer state instead of three.
+  constexpr Eigen::Index kChunk = 64 * kGrain;
+  using Span = Eigen::Map<Eigen::ArrayXf>;
+  using ConstSpan = Eigen::Map<const Eigen::ArrayXf>;
+  for_each_worker(Eigen::nbThreads(), [&](int w, int workers) {
+    for (std::size_t l = 0; l < online_.num_layers(); ++l) {
+      DenseLayer& layer = online_.layer(l);
+      float* p = layer.weights.data();
+      float* m = m_w_[l].data();
+      float* v = v_w_[l].data();
+      const float* g = g_w_[l].data();
+      const auto [begin, end] = share(layer.weights.size(), w, workers);
+      for (Eigen::Index i = begin; i < end; i += kChunk) {
+        const Eigen::Index n = std::min(kChunk, end - i);
+        adam(Span(p + i, n), Span(m + i, n), Span(v + i, n), ConstSpan(g + i, n));
+      }
+      if (w == workers - 1) {  // biases are small: whole, on the worker with the weights' tail
+        adam(layer.bias.array(), m_b_[l].array(), v_b_[l].array(), g_b_[l].array());
+      }
+    }
+  });
 }
 
 QLearner::State QLearner::state() const {

@@ -7,3 +7,15 @@ acas_project_target(mlp_bench)
 target_compile_options(mlp_bench PRIVATE -march=native -ffp-contract=fast)
 target_link_libraries(mlp_bench PRIVATE acas_test_support acas_mlp Eigen3::Eigen
                       benchmark::benchmark)
+
+# Training throughput of the double-DQN learner (offline/rl); tools/bench/train_vs_torch.sh runs it
+# beside the PyTorch baseline. acas_rl is built with -march=native already (acas_project_target).
+add_executable(train_bench train_bench.cc)
+acas_project_target(train_bench)
+target_link_libraries(train_bench PRIVATE acas_rl benchmark::benchmark)
+
+# Evaluation throughput: an encounter set flown through the int8 engine, the float network and the
+# unequipped baseline (offline::fly_encounters).
+add_executable(eval_bench eval_bench.cc)
+acas_project_target(eval_bench)
+target_link_libraries(eval_bench PRIVATE acas_rl acas_eval benchmark::benchmark)

@@ -233,6 +233,9 @@ void bm_stream(benchmark::State& state) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Every row is one thread: the int8 engine runs on one, and offline code is built with OpenMP,
+  // which would otherwise let Eigen's float baseline take both cores.
+  Eigen::setNbThreads(1);
   const acas::mlp::CpuFeatures cpu = acas::mlp::detect_cpu_features();
   for (KernelId id : {KernelId::kReference, KernelId::kAvx2, KernelId::kAvx512Vnni, KernelId::kNeon,
                       KernelId::kNeonDot}) {
