@@ -4,6 +4,7 @@
 
 #include "offline/config/json_schema.h"
 #include "offline/rl/train_schema.h"
+#include "offline/sim/config_json.h"
 #include "runtime/core/blob/signature.h"
 
 namespace acas::offline {
@@ -17,17 +18,6 @@ void get(const json& j, const char* key, T& value) {
   if (j.contains(key)) {
     value = j.at(key).get<T>();
   }
-}
-
-void get(const json& j, const char* key, UniformRange& r) {
-  if (j.contains(key)) {
-    r.lo = j.at(key).at(0).get<double>();
-    r.hi = j.at(key).at(1).get<double>();
-  }
-}
-
-json range(const UniformRange& r) {
-  return json::array({r.lo, r.hi});
 }
 
 const json& section(const json& j, const char* key) {
@@ -85,31 +75,9 @@ TrainConfig train_config_from_json(const json& document, const std::string& sour
   get(reward, "reversal", c.reward.reversal);
   get(reward, "cease_alert", c.reward.cease_alert);
 
-  const json& enc = section(document, "encounters");
-  UniformEncounterConfig& e = c.encounters;
-  get(enc, "duration_s", e.duration_s);
-  get(enc, "ownship_speed_ft_s", e.ownship_speed_ft_s);
-  get(enc, "intruder_speed_ft_s", e.intruder_speed_ft_s);
-  get(enc, "ownship_vz_ft_s", e.ownship_vz_ft_s);
-  get(enc, "intruder_vz_ft_s", e.intruder_vz_ft_s);
-  get(enc, "cpa_time_s", e.cpa_time_s);
-  get(enc, "hmd_max_ft", e.hmd_max_ft);
-  get(enc, "vmd_max_ft", e.vmd_max_ft);
-  get(enc, "min_initial_range_ft", e.min_initial_range_ft);
-  get(enc, "mean_maneuver_s", e.mean_maneuver_s);
-  get(enc, "mean_clear_s", e.mean_clear_s);
-  get(enc, "intruder_turn_rate_deg_s", e.intruder_turn_rate_deg_s);
-  get(enc, "intruder_climb_rate_ft_s", e.intruder_climb_rate_ft_s);
-
-  const json& dyn = section(document, "dynamics");
-  DynamicsConfig& d = c.dynamics;
-  get(dyn, "turn_rate_deg_s", d.turn_rate_deg_s);
-  get(dyn, "climb_rate_ft_s", d.climb_rate_ft_s);
-  get(dyn, "vertical_accel_ft_s2", d.vertical_accel_ft_s2);
-  get(dyn, "response_delay_s", d.response_delay_s);
-  get(dyn, "substeps", d.substeps);
-  get(dyn, "min_speed_ft_s", d.min_speed_ft_s);
-  get(dyn, "max_speed_ft_s", d.max_speed_ft_s);
+  c.encounters = uniform_config_from_json(section(document, "encounters"));
+  c.dynamics = dynamics_from_json(section(document, "dynamics"));
+  const DynamicsConfig& d = c.dynamics;
 
   const json& logging = section(document, "logging");
   get(logging, "log_every_steps", c.log_every_steps);
@@ -142,8 +110,6 @@ TrainConfig train_config_from_json(const json& document, const std::string& sour
 
 json to_json(const TrainConfig& c) {
   const LearnerConfig& l = c.learner;
-  const UniformEncounterConfig& e = c.encounters;
-  const DynamicsConfig& d = c.dynamics;
   return {
       {"seed", c.seed},
       {"total_steps", c.total_steps},
@@ -173,28 +139,8 @@ json to_json(const TrainConfig& c) {
        {{"alert", c.reward.alert},
         {"reversal", c.reward.reversal},
         {"cease_alert", c.reward.cease_alert}}},
-      {"encounters",
-       {{"duration_s", e.duration_s},
-        {"ownship_speed_ft_s", range(e.ownship_speed_ft_s)},
-        {"intruder_speed_ft_s", range(e.intruder_speed_ft_s)},
-        {"ownship_vz_ft_s", range(e.ownship_vz_ft_s)},
-        {"intruder_vz_ft_s", range(e.intruder_vz_ft_s)},
-        {"cpa_time_s", range(e.cpa_time_s)},
-        {"hmd_max_ft", e.hmd_max_ft},
-        {"vmd_max_ft", e.vmd_max_ft},
-        {"min_initial_range_ft", e.min_initial_range_ft},
-        {"mean_maneuver_s", e.mean_maneuver_s},
-        {"mean_clear_s", e.mean_clear_s},
-        {"intruder_turn_rate_deg_s", e.intruder_turn_rate_deg_s},
-        {"intruder_climb_rate_ft_s", e.intruder_climb_rate_ft_s}}},
-      {"dynamics",
-       {{"turn_rate_deg_s", d.turn_rate_deg_s},
-        {"climb_rate_ft_s", d.climb_rate_ft_s},
-        {"vertical_accel_ft_s2", d.vertical_accel_ft_s2},
-        {"response_delay_s", d.response_delay_s},
-        {"substeps", d.substeps},
-        {"min_speed_ft_s", d.min_speed_ft_s},
-        {"max_speed_ft_s", d.max_speed_ft_s}}},
+      {"encounters", to_json(c.encounters)},
+      {"dynamics", to_json(c.dynamics)},
       {"logging",
        {{"log_every_steps", c.log_every_steps},
         {"checkpoint_every_steps", c.checkpoint_every_steps}}},

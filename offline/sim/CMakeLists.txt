@@ -6,7 +6,8 @@ add_library(acas_sim STATIC
   encounter.cc
   encounter_file.cc
   closed_loop.cc
-  uniform_generator.cc)
+  uniform_generator.cc
+  config_json.cc)
 target_include_directories(acas_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(acas_sim PUBLIC acas_obs acas_advisory acas_model acas_offline_common
   nlohmann_json::nlohmann_json)

@@ -7,6 +7,7 @@
 #include "offline/common/progress.h"
 #include "offline/config/json_schema.h"
 #include "offline/rl/train_config.h"
+#include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "offline/sim/uniform_generator.h"
 #include "tools/acas/build_info.h"
@@ -39,13 +40,12 @@ void run_generate(const GenerateArgs& a) {
   set.seed = a.seed;
   set.candidates = generated.candidates;
   set.nominal_nmac_candidates = generated.nominal_nmac_candidates;
-  const nlohmann::json resolved = offline::to_json(config);
   set.metadata = {
       {"generator", "uniform"},
       {"count", a.count},
       {"nominal_nmac_fraction", a.fraction ? nlohmann::json(*a.fraction) : nlohmann::json(nullptr)},
-      {"encounters", resolved["encounters"]},
-      {"dynamics", resolved["dynamics"]},
+      {"encounters", offline::to_json(config.encounters)},
+      {"dynamics", offline::to_json(config.dynamics)},
       {"created_utc", utc_now()},
       {"toolchain", {{"version", kVersion}, {"git_commit", kGitCommit}}}};
   set.encounters = generated.encounters;

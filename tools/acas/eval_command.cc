@@ -11,6 +11,7 @@
 #include "offline/export/signing_key.h"
 #include "offline/model/float_model_file.h"
 #include "offline/quantize/quantize.h"
+#include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
@@ -25,23 +26,6 @@ struct EvalArgs {
   std::vector<double> targets, weights;
   std::size_t calibration_encounters = 500;
 };
-
-// The dynamics an encounter set was generated with (they decide its nominal-NMAC labels).
-offline::DynamicsConfig set_dynamics(const offline::EncounterSet& set) {
-  offline::DynamicsConfig d;
-  if (!set.metadata.contains("dynamics")) {
-    return d;
-  }
-  const nlohmann::json& j = set.metadata["dynamics"];
-  d.turn_rate_deg_s = j.value("turn_rate_deg_s", d.turn_rate_deg_s);
-  d.climb_rate_ft_s = j.value("climb_rate_ft_s", d.climb_rate_ft_s);
-  d.vertical_accel_ft_s2 = j.value("vertical_accel_ft_s2", d.vertical_accel_ft_s2);
-  d.response_delay_s = j.value("response_delay_s", d.response_delay_s);
-  d.substeps = j.value("substeps", d.substeps);
-  d.min_speed_ft_s = j.value("min_speed_ft_s", d.min_speed_ft_s);
-  d.max_speed_ft_s = j.value("max_speed_ft_s", d.max_speed_ft_s);
-  return d;
-}
 
 bool is_float_model(const std::vector<std::uint8_t>& bytes) {
   return bytes.size() >= 8 && std::memcmp(bytes.data(), offline::kFloatModelMagic, 8) == 0;
@@ -77,7 +61,7 @@ void run_eval(const EvalArgs& a) {
 
   const offline::EncounterSet set = offline::load_encounter_set(a.encounters);
   offline::FlyOptions options;
-  options.dynamics = set_dynamics(set);
+  options.dynamics = offline::generation_dynamics(set);
   options.threads = a.threads;
   const mlp::KernelOps& kernel = choose_kernel(a.kernel);
 

@@ -26,6 +26,7 @@
 #include "offline/quantize/quantize.h"
 #include "offline/rl/train_config.h"
 #include "offline/rl/trainer.h"
+#include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "runtime/core/mlp/dispatch.h"
 
@@ -37,23 +38,6 @@ using acas::offline::FlyOptions;
 using acas::offline::PolicyFactory;
 
 constexpr std::size_t kCalibrationEncounters = 500;  // the `acas eval` default
-
-// The dynamics the set was generated with, as `acas eval` reads them: they decide its labels.
-acas::offline::DynamicsConfig set_dynamics(const acas::offline::EncounterSet& set) {
-  acas::offline::DynamicsConfig d;
-  if (!set.metadata.contains("dynamics")) {
-    return d;
-  }
-  const nlohmann::json& j = set.metadata["dynamics"];
-  d.turn_rate_deg_s = j.value("turn_rate_deg_s", d.turn_rate_deg_s);
-  d.climb_rate_ft_s = j.value("climb_rate_ft_s", d.climb_rate_ft_s);
-  d.vertical_accel_ft_s2 = j.value("vertical_accel_ft_s2", d.vertical_accel_ft_s2);
-  d.response_delay_s = j.value("response_delay_s", d.response_delay_s);
-  d.substeps = j.value("substeps", d.substeps);
-  d.min_speed_ft_s = j.value("min_speed_ft_s", d.min_speed_ft_s);
-  d.max_speed_ft_s = j.value("max_speed_ft_s", d.max_speed_ft_s);
-  return d;
-}
 
 void bm_fly(benchmark::State& state, const std::vector<Encounter>* encounters,
             const PolicyFactory* policy, FlyOptions options) {
@@ -115,7 +99,7 @@ int main(int argc, char** argv) {
 
   const acas::offline::EncounterSet set = acas::offline::load_encounter_set(set_path);
   FlyOptions options;
-  options.dynamics = set_dynamics(set);
+  options.dynamics = acas::offline::generation_dynamics(set);
 
   acas::offline::TrainConfig config;
   config.hidden = std::vector<std::uint16_t>(7, 512);

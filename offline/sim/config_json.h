@@ -1,0 +1,26 @@
+// JSON of the simulator's configs: the `dynamics` and `encounters` sections of a training config,
+// and the copies an encounter file's metadata keeps. One mapping for every reader and writer.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "offline/sim/dynamics.h"
+#include "offline/sim/encounter_file.h"
+#include "offline/sim/uniform_generator.h"
+
+namespace acas::offline {
+
+// Keys absent from `j` keep their value in `base`. Types are the schema's to check
+// (schemas/train.schema.json); a wrong type here throws nlohmann::json::exception.
+DynamicsConfig dynamics_from_json(const nlohmann::json& j, const DynamicsConfig& base = {});
+nlohmann::json to_json(const DynamicsConfig& config);
+
+UniformEncounterConfig uniform_config_from_json(const nlohmann::json& j,
+                                                const UniformEncounterConfig& base = {});
+nlohmann::json to_json(const UniformEncounterConfig& config);
+
+// The dynamics a set was generated with (they decide its nominal-NMAC labels): its metadata's
+// "dynamics", the defaults where absent.
+DynamicsConfig generation_dynamics(const EncounterSet& set);
+
+}  // namespace acas::offline
