@@ -10,7 +10,9 @@ bash tools/setup.sh
 jobs=$(nproc)
 for preset in dev asan aarch64; do
   echo "=== ${preset}: configure, build, test"
-  cmake --preset "${preset}" >/dev/null
+  # The benchmarks are built and run by their own commands (README, release preset); leaving them
+  # out here keeps the suite's build time down.
+  cmake --preset "${preset}" -DACAS_BUILD_BENCH=OFF >/dev/null
   cmake --build --preset "${preset}" -j "${jobs}"
   ctest --preset "${preset}" -j "${jobs}"
 done
