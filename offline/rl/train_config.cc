@@ -13,13 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-template <typename T>
-void get(const json& j, const char* key, T& value) {
-  if (j.contains(key)) {
-    value = j.at(key).get<T>();
-  }
-}
-
 const json& section(const json& j, const char* key) {
   static const json empty = json::object();
   return j.contains(key) ? j.at(key) : empty;
@@ -35,57 +28,57 @@ const json& train_config_schema() {
 TrainConfig train_config_from_json(const json& document, const std::string& source) {
   validate_json(document, train_config_schema(), source);
   TrainConfig c;
-  get(document, "seed", c.seed);
-  get(document, "total_steps", c.total_steps);
-  get(document, "environments", c.environments);
-  get(document, "threads", c.threads);
-  get(section(document, "network"), "hidden", c.hidden);
+  read_if_present(document, "seed", c.seed);
+  read_if_present(document, "total_steps", c.total_steps);
+  read_if_present(document, "environments", c.environments);
+  read_if_present(document, "threads", c.threads);
+  read_if_present(section(document, "network"), "hidden", c.hidden);
 
   const json& dqn = section(document, "dqn");
-  get(dqn, "gamma", c.learner.gamma);
-  get(dqn, "learning_rate", c.learner.learning_rate);
-  get(dqn, "batch_size", c.batch_size);
-  get(dqn, "replay_capacity", c.replay_capacity);
-  get(dqn, "warmup_steps", c.warmup_steps);
-  get(dqn, "transitions_per_update", c.transitions_per_update);
+  read_if_present(dqn, "gamma", c.learner.gamma);
+  read_if_present(dqn, "learning_rate", c.learner.learning_rate);
+  read_if_present(dqn, "batch_size", c.batch_size);
+  read_if_present(dqn, "replay_capacity", c.replay_capacity);
+  read_if_present(dqn, "warmup_steps", c.warmup_steps);
+  read_if_present(dqn, "transitions_per_update", c.transitions_per_update);
   if (dqn.contains("loss")) {
     c.learner.loss = dqn.at("loss") == "mse" ? Loss::kMse : Loss::kHuber;
   }
-  get(dqn, "huber_delta", c.learner.huber_delta);
-  get(dqn, "grad_clip_norm", c.learner.grad_clip_norm);
+  read_if_present(dqn, "huber_delta", c.learner.huber_delta);
+  read_if_present(dqn, "grad_clip_norm", c.learner.grad_clip_norm);
   const json& adam = section(dqn, "adam");
-  get(adam, "beta1", c.learner.adam_beta1);
-  get(adam, "beta2", c.learner.adam_beta2);
-  get(adam, "epsilon", c.learner.adam_epsilon);
+  read_if_present(adam, "beta1", c.learner.adam_beta1);
+  read_if_present(adam, "beta2", c.learner.adam_beta2);
+  read_if_present(adam, "epsilon", c.learner.adam_epsilon);
   const json& target = section(dqn, "target");
   if (target.contains("mode")) {
     c.learner.target_update =
         target.at("mode") == "polyak" ? TargetUpdate::kPolyak : TargetUpdate::kPeriod;
   }
-  get(target, "period", c.learner.target_period);
-  get(target, "tau", c.learner.polyak_tau);
+  read_if_present(target, "period", c.learner.target_period);
+  read_if_present(target, "tau", c.learner.polyak_tau);
 
   const json& exploration = section(document, "exploration");
-  get(exploration, "epsilon_start", c.epsilon_start);
-  get(exploration, "epsilon_end", c.epsilon_end);
-  get(exploration, "decay_steps", c.epsilon_decay_steps);
+  read_if_present(exploration, "epsilon_start", c.epsilon_start);
+  read_if_present(exploration, "epsilon_end", c.epsilon_end);
+  read_if_present(exploration, "decay_steps", c.epsilon_decay_steps);
 
   const json& reward = section(document, "reward");
-  get(reward, "alert", c.reward.alert);
-  get(reward, "reversal", c.reward.reversal);
-  get(reward, "cease_alert", c.reward.cease_alert);
+  read_if_present(reward, "alert", c.reward.alert);
+  read_if_present(reward, "reversal", c.reward.reversal);
+  read_if_present(reward, "cease_alert", c.reward.cease_alert);
 
   c.encounters = uniform_config_from_json(section(document, "encounters"));
   c.dynamics = dynamics_from_json(section(document, "dynamics"));
   const DynamicsConfig& d = c.dynamics;
 
   const json& logging = section(document, "logging");
-  get(logging, "log_every_steps", c.log_every_steps);
-  get(logging, "checkpoint_every_steps", c.checkpoint_every_steps);
+  read_if_present(logging, "log_every_steps", c.log_every_steps);
+  read_if_present(logging, "checkpoint_every_steps", c.checkpoint_every_steps);
   const json& evaluation = section(document, "evaluation");
-  get(evaluation, "every_steps", c.evaluation.every_steps);
-  get(evaluation, "encounters", c.evaluation.encounters);
-  get(evaluation, "seed", c.evaluation.seed);
+  read_if_present(evaluation, "every_steps", c.evaluation.every_steps);
+  read_if_present(evaluation, "encounters", c.evaluation.encounters);
+  read_if_present(evaluation, "seed", c.evaluation.seed);
 
   // Rules the schema cannot express, reported the same way.
   auto fail = [&](const std::string& pointer, const std::string& what) {

@@ -10,6 +10,15 @@
 
 namespace acas::offline {
 
+// value = j[key] when j has the key; a missing key keeps the default already in value. The one
+// way config sections are read, here and in offline/rl/train_config.cc.
+template <typename T>
+void read_if_present(const nlohmann::json& j, const char* key, T& value) {
+  if (j.contains(key)) {
+    value = j.at(key).get<T>();
+  }
+}
+
 // Keys absent from `j` keep their value in `base`. Types are the schema's to check
 // (schemas/train.schema.json); a wrong type here throws nlohmann::json::exception.
 DynamicsConfig dynamics_from_json(const nlohmann::json& j, const DynamicsConfig& base = {});
