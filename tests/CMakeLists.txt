@@ -6,6 +6,10 @@ acas_project_target(acas_test_support)
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)
+# The emulated flight computer runs the cross build's static aarch64 binaries (tools/fce).
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(emulator)
+endif()
 
 # Formatting and clang-tidy on the flight code, in the host build that has the compilation
 # database for them.

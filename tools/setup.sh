@@ -19,6 +19,7 @@ host_packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   g++-aarch64-linux-gnu qemu-user-static
   libcairo2-dev  # acas plot: PNG and SVG
+  qemu-system-arm cpio  # tools/fce, the emulated flight computer (it downloads the board's arm64 .debs)
 )
 # `tools/setup.sh --bench` adds what the comparison benchmarks run against (tools/bench): Debian's
 # PyTorch, with the threaded OpenBLAS it needs to be measured fairly (without it, the reference

@@ -1,0 +1,34 @@
+#!/bin/sh
+# Runs on the emulated board (tools/fce): vcan0 is up, a frame goes round through a SocketCAN
+# program of ours and through can-utils (logged to /out for the host to check), and the interface
+# goes down (sending fails) and up again (sending works).
+set -u
+fail() {
+  echo "smoke: $*" >&2
+  exit 1
+}
+
+flags=$(cat /sys/class/net/vcan0/flags)
+[ $((flags & 1)) -eq 1 ] || fail "vcan0 is not up (flags ${flags})"
+/guest/can_probe vcan0 || fail "can_probe on vcan0 failed"
+
+# candump may not be listening yet when the first frame goes out, so send until it has logged one
+# (bounded: 100 tries, 10 s).
+candump -L -n 1 vcan0 >/out/candump.log &
+dump=$!
+tries=0
+while kill -0 "${dump}" 2>/dev/null; do
+  tries=$((tries + 1))
+  [ "${tries}" -le 100 ] || fail "candump logged no frame after 100 sends"
+  cansend vcan0 18DAF110#0102030405060708 || fail "cansend on vcan0 failed"
+  sleep 0.1
+done
+wait "${dump}" || fail "candump failed"
+
+ip link set vcan0 down || fail "ip link set vcan0 down"
+if cansend vcan0 123#00 2>/dev/null; then fail "cansend succeeded on vcan0 while it was down"; fi
+if /guest/can_probe vcan0 2>/dev/null; then fail "can_probe succeeded on vcan0 while it was down"; fi
+ip link set vcan0 up || fail "ip link set vcan0 up"
+/guest/can_probe vcan0 || fail "can_probe failed after vcan0 came back up"
+ip link show vcan0 >/out/link.txt || fail "ip link show vcan0"
+echo "smoke: vcan0 up, frames sent and received, down and up again"
