@@ -48,3 +48,13 @@ add_library(acas_obs STATIC core/obs/observation.cc)
 target_include_directories(acas_obs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(acas_obs PUBLIC acas_advisory)
 acas_runtime_target(acas_obs)
+
+# --- can: the pure codec of schemas/acas.dbc (CRC-8, messages, rolling counter check) ------------
+# Header-only dependencies on obs (bus resolution), advisory, blob and mlp (enumerations carried).
+add_library(acas_can STATIC
+  core/can/crc8.cc
+  core/can/messages.cc
+  core/can/codec.cc
+  core/can/counter_check.cc)
+target_include_directories(acas_can PUBLIC ${PROJECT_SOURCE_DIR})
+acas_runtime_target(acas_can)

@@ -3,6 +3,12 @@ target_include_directories(acas_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(acas_test_support PUBLIC acas_quantize acas_mlp)
 acas_project_target(acas_test_support)
 
+# The DBC reader of the CAN contract tests (schemas/acas.dbc); no offline dependencies, so it
+# builds wherever the flight code's tests do.
+add_library(acas_test_dbc STATIC support/dbc.cc)
+target_include_directories(acas_test_dbc PUBLIC ${PROJECT_SOURCE_DIR})
+acas_project_target(acas_test_dbc)
+
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)

@@ -1,6 +1,7 @@
 add_subdirectory(mlp)
 add_subdirectory(blob)
 add_subdirectory(advisory)
+add_subdirectory(can)
 if(ACAS_BUILD_OFFLINE)
   add_subdirectory(offline)
   add_subdirectory(sim)

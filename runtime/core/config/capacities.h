@@ -12,6 +12,10 @@ inline constexpr std::size_t kMaxLayers = 8;   // weight layers (hidden + output
 inline constexpr std::size_t kMaxWidth = 512;  // any layer's input or output count
 inline constexpr std::size_t kMaxBatch = 64;   // inputs per inference call (intruders, lockstep)
 
+// Intruder tracks the flight computer holds at once; all of them go through one batched inference.
+inline constexpr std::size_t kMaxIntruders = 32;
+static_assert(kMaxIntruders <= kMaxBatch, "one inference call must hold every tracked intruder");
+
 // Weight blob limits.
 inline constexpr std::size_t kMaxGoldenVectors = 16;
 inline constexpr std::size_t kMaxManifestBytes = std::size_t{16} * 1024;
