@@ -58,3 +58,21 @@ add_library(acas_can STATIC
   core/can/counter_check.cc)
 target_include_directories(acas_can PUBLIC ${PROJECT_SOURCE_DIR})
 acas_runtime_target(acas_can)
+
+# --- platform/linux: CAN transports (SocketCAN, Unix socket pair), timerfd, epoll loop -----------
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_library(acas_platform_linux STATIC
+    platform/linux/frame_transport.cc
+    platform/linux/socketcan_transport.cc
+    platform/linux/unix_transport.cc
+    platform/linux/cycle_timer.cc
+    platform/linux/event_loop.cc
+    platform/linux/monotonic_clock.cc)
+  target_include_directories(acas_platform_linux PUBLIC ${PROJECT_SOURCE_DIR})
+  acas_runtime_target(acas_platform_linux)
+  # The transports are polymorphic and built without RTTI, so no typeinfo exists for UBSan's vptr
+  # check in the RTTI-enabled code (tests, tools) that uses them.
+  if(ACAS_SANITIZE)
+    target_compile_options(acas_platform_linux INTERFACE -fno-sanitize=vptr)
+  endif()
+endif()

@@ -12,6 +12,10 @@
 #include "offline/export/blob_writer.h"
 #include "runtime/core/blob/blob_loader.h"
 #include "runtime/core/mlp/dispatch.h"
+#include "runtime/platform/linux/cycle_timer.h"
+#include "runtime/platform/linux/event_loop.h"
+#include "runtime/platform/linux/monotonic_clock.h"
+#include "runtime/platform/linux/unix_transport.h"
 #include "tests/support/random_network.h"
 
 // A dynamically linked binary replaces the malloc family by defining it (glibc supports that
@@ -217,6 +221,49 @@ TEST(NoAllocation, HundredThousandInferencesAfterArming) {
 
 TEST(NoAllocation, PaperShapeAfterArming) {
   run_armed({25, 512, 512, 512, 512, 512, 512, 512, 9}, 2000);
+}
+
+// The platform's side of a cycle: wait, receive, time, send, over the Unix transport.
+TEST(NoAllocation, TwentyThousandPlatformCycles) {
+  const platform::CanFilter everything{0, 0};
+  platform::UnixTransport bus;
+  platform::UnixTransport unit;
+  ASSERT_EQ(platform::UnixTransport::make_pair(bus, {&everything, 1}, unit, {&everything, 1}),
+            platform::TransportStatus::kOk);
+  platform::EventLoop loop;
+  ASSERT_EQ(loop.open(), platform::EventStatus::kOk);
+  ASSERT_EQ(loop.watch(platform::EventSource::kTransport, unit.fd()), platform::EventStatus::kOk);
+  platform::CycleTimer timer;
+  ASSERT_EQ(timer.start(), platform::TimerStatus::kOk);
+  ASSERT_EQ(loop.watch(platform::EventSource::kTimer, timer.fd()), platform::EventStatus::kOk);
+  platform::CycleStopwatch stopwatch;
+  constexpr std::uint32_t kCycles = 20000;
+  std::uint32_t echoed = 0;
+  {
+    Trap trap;
+    for (std::uint32_t cycle = 0; cycle < kCycles; ++cycle) {
+      can::Frame frame;
+      frame.id = cycle * 2654435761U & can::kMaxExtendedId;
+      frame.dlc = static_cast<std::uint8_t>(cycle % 9);
+      frame.data[0] = static_cast<std::uint8_t>(cycle);
+      platform::ReadyEvents ready;
+      bool ok = bus.send(frame) == platform::TransportStatus::kOk;
+      ok = ok && loop.wait(platform::kMaxWaitMs, ready) == platform::EventStatus::kOk &&
+           ready.transport;
+      stopwatch.start();
+      std::uint64_t expirations = 0;
+      (void)timer.read(expirations);
+      ok = ok && unit.receive(frame) == platform::TransportStatus::kOk &&
+           unit.send(frame) == platform::TransportStatus::kOk &&
+           bus.receive(frame) == platform::TransportStatus::kOk;
+      (void)stopwatch.stop();
+      echoed += ok ? 1U : 0U;
+    }
+  }
+  EXPECT_EQ(g_trapped_calls.load(), 0) << "heap calls in the platform loop";
+  EXPECT_EQ(echoed, kCycles);
+  EXPECT_EQ(unit.counters().received, kCycles);
+  EXPECT_EQ(stopwatch.cycles(), kCycles);
 }
 
 }  // namespace

@@ -21,6 +21,9 @@ inline constexpr std::size_t kMaxGoldenVectors = 16;
 inline constexpr std::size_t kMaxManifestBytes = std::size_t{16} * 1024;
 inline constexpr std::size_t kMaxTrustedKeys = 4;
 
+// CAN receive filters (id, mask) one transport holds: the identifiers the flight code consumes.
+inline constexpr std::size_t kMaxCanFilters = 16;
+
 // Optimized kernels pack weights in blocks of 16 output rows x 4 inputs (see mlp/kernel.h); the
 // arena budget below holds the largest network in that layout plus per-row parameters and the
 // two ping-pong activation buffers.
