@@ -33,10 +33,7 @@ function(acas_fce_test name)
                                           TIMEOUT ${ctest_timeout})
 endfunction()
 
-add_executable(can_probe can_probe.cc)
-acas_project_target(can_probe)
-
 acas_fce_test(emulator_smoke
   SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/smoke_guest.sh
-  PUT $<TARGET_FILE:can_probe>
+  PUT $<TARGET_FILE:platform_linux_test>
   CHECK bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke_check.sh)
