@@ -19,3 +19,9 @@ target_link_libraries(train_bench PRIVATE acas_rl benchmark::benchmark)
 add_executable(eval_bench eval_bench.cc)
 acas_project_target(eval_bench)
 target_link_libraries(eval_bench PRIVATE acas_rl acas_eval benchmark::benchmark)
+
+# The reward-tuning optimizer on Branin and Hartmann-3 against random search and the Latin
+# hypercube alone (median simple regret; a plain program, not Google Benchmark).
+add_executable(tune_bench tune_bench.cc)
+acas_project_target(tune_bench)
+target_link_libraries(tune_bench PRIVATE acas_tune)
