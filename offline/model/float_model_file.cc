@@ -35,6 +35,11 @@ Eigen::VectorXf read_vector(ByteReader& r, Eigen::Index n, const std::string& wh
 std::uint32_t crc32c(std::span<const std::byte> bytes) {
   return blob::crc32c({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
 }
+bool has_float_model_magic(std::span<const std::uint8_t> bytes) {
+  return bytes.size() >= sizeof kFloatModelMagic &&
+         std::memcmp(bytes.data(), kFloatModelMagic, sizeof kFloatModelMagic) == 0;
+}
+
 std::vector<std::byte> serialize_float_model(const FloatMlp& model) {
   model.validate();
   ByteWriter w;

@@ -18,6 +18,9 @@ inline constexpr std::uint16_t kFloatModelFormatVersion = 1;
 
 // The file's bytes (header, tensors, CRC-32C trailer). Throws std::invalid_argument if the
 // model does not validate.
+// Whether a file's bytes start like a float model (rather than, say, a weight blob).
+bool has_float_model_magic(std::span<const std::uint8_t> bytes);
+
 std::vector<std::byte> serialize_float_model(const FloatMlp& model);
 
 // Parses and validates bytes; `source` names them in error messages (usually the path).

@@ -16,7 +16,7 @@ if(NOT CAIRO_FOUND)
   return()
 endif()
 
-add_library(acas_plot STATIC canvas.cc policy_plot.cc line_chart.cc)
+add_library(acas_plot STATIC canvas.cc policy_plot.cc line_chart.cc encounter_plot.cc)
 target_include_directories(acas_plot PUBLIC ${PROJECT_SOURCE_DIR})
 # canvas.h hands out the cairo context, so cairo's headers are part of the interface.
 target_link_libraries(acas_plot PUBLIC acas_eval PkgConfig::CAIRO

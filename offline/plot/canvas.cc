@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <span>
 #include <stdexcept>
 
@@ -15,7 +16,6 @@ namespace acas::offline::plot {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxSide = 16384;
 
 cairo_status_t append_bytes(void* closure, const unsigned char* data, unsigned int length) {
@@ -132,7 +132,7 @@ void Canvas::polyline(const std::vector<double>& xs, const std::vector<double>& 
 void Canvas::circle(double x, double y, double radius, Rgb fill) {
   set_colour(cr_, fill);
   cairo_new_sub_path(cr_);
-  cairo_arc(cr_, x, y, radius, 0.0, 2.0 * kPi);
+  cairo_arc(cr_, x, y, radius, 0.0, 2.0 * std::numbers::pi);
   cairo_fill(cr_);
 }
 
@@ -159,7 +159,7 @@ void Canvas::text(double x, double y, std::string_view s, const TextStyle& style
   }
   cairo_save(cr_);
   cairo_translate(cr_, x, y);
-  cairo_rotate(cr_, -style.angle_deg * kPi / 180.0);
+  cairo_rotate(cr_, -style.angle_deg * std::numbers::pi / 180.0);
   set_colour(cr_, style.colour);
   cairo_move_to(cr_, dx, dy);
   cairo_show_text(cr_, str.c_str());

@@ -20,6 +20,9 @@ constexpr Rgb rgb_hex(std::uint32_t hex) {
   return {static_cast<double>((hex >> 16) & 0xFF) / 255.0,
           static_cast<double>((hex >> 8) & 0xFF) / 255.0, static_cast<double>(hex & 0xFF) / 255.0};
 }
+// The text and axis colours every chart uses.
+inline constexpr Rgb kInk = rgb_hex(0x222222);
+inline constexpr Rgb kGrey = rgb_hex(0x666666);
 
 // Pixels, y down, as cairo has them.
 struct Rect {

@@ -15,8 +15,6 @@ namespace acas::offline::plot {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr Rgb kInk = rgb_hex(0x222222);
-constexpr Rgb kGrey = rgb_hex(0x666666);
 constexpr Rgb kGridLine = rgb_hex(0xE4E4E4);
 
 // Okabe & Ito's colour-blind-safe set, in the order series take them.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -13,7 +14,6 @@ namespace acas::offline::plot {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::size_t kMaxCells = 2000;
 
 // Paul Tol's "muted" scheme (distinct under the common colour-vision deficiencies): climbs cool,
@@ -30,8 +30,6 @@ constexpr std::array<std::uint32_t, advisory::kActionCount> kPalette = {
     0xDDCC77,  // DESCEND-RIGHT
 };
 constexpr Rgb kNoActionColour = rgb_hex(0xFFFFFF);
-constexpr Rgb kInk = rgb_hex(0x222222);
-constexpr Rgb kGrey = rgb_hex(0x666666);
 
 void require(bool ok, const std::string& what) {
   if (!ok) {
@@ -61,7 +59,7 @@ std::string state_line(const PolicyPlotState& s, const advisory::AdvisoryState& 
 
 // An arrow from (x, y) of `length` px pointing along `heading_deg` (clockwise from up the page).
 void arrow(Canvas& canvas, double x, double y, double length, double heading_deg, Rgb colour) {
-  const double h = heading_deg * kPi / 180.0;
+  const double h = heading_deg * std::numbers::pi / 180.0;
   const double dx = std::sin(h);
   const double dy = -std::cos(h);
   const double tx = x + dx * length;
@@ -182,7 +180,7 @@ void draw_legend(Canvas& canvas, const PolicyGrid& grid, const PolicyPlotState& 
   arrow(canvas, x + 40.0, y + 22.0, 44.0, 0.0, kInk);
   canvas.text(x + 40.0, y + 32.0 + 12.0, "ownship",
               {.size = 11.0, .colour = kInk, .h = HAlign::kCenter, .v = VAlign::kTop});
-  const double h = state.relative_heading_deg * kPi / 180.0;
+  const double h = state.relative_heading_deg * std::numbers::pi / 180.0;
   arrow(canvas, x + 130.0 - 22.0 * std::sin(h), y + 22.0 + 22.0 * std::cos(h), 44.0,
         state.relative_heading_deg, rgb_hex(0xB22222));
   canvas.text(x + 130.0, y + 32.0 + 12.0, "intruder",
@@ -243,7 +241,7 @@ bool cell_observation(const PolicyPlotState& s, const advisory::AdvisoryState& a
   own.vel_north = static_cast<float>(s.own_speed_ft_s);
   own.vel_east = 0.0F;
   own.vel_up = static_cast<float>(s.own_vz_ft_s);
-  const double heading = s.relative_heading_deg * kPi / 180.0;
+  const double heading = s.relative_heading_deg * std::numbers::pi / 180.0;
   obs::IntruderTrack intruder;
   intruder.rel_north = static_cast<float>(ahead_ft);
   intruder.rel_east = static_cast<float>(right_ft);

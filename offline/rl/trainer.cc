@@ -40,31 +40,6 @@ constexpr std::uint64_t kBatchStream = 0xBA7C;
 
 static_assert(std::is_trivially_copyable_v<RunState>);
 
-struct Env {
-  Encounter encounter;
-  std::unique_ptr<EncounterRun> run;
-  CounterRng explore{0, 0};
-  std::array<float, kFeatures> obs{};
-};
-
-struct Recent {
-  std::array<std::uint8_t, kRecentEpisodes> flags{};  // bit 0 NMAC, 1 alert, 2 reversal
-  std::size_t size = 0;
-  std::size_t head = 0;
-  void push(std::uint8_t f) {
-    flags[head] = f;
-    head = (head + 1) % kRecentEpisodes;
-    size = size < kRecentEpisodes ? size + 1 : size;
-  }
-  double share(int bit) const {
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < size; ++i) {
-      n += (flags[i] >> bit) & 1U;
-    }
-    return size == 0 ? 0.0 : static_cast<double>(n) / static_cast<double>(size);
-  }
-};
-
 void write_model(ByteWriter& w, const FloatMlp& model) {
   const std::vector<std::byte> bytes = serialize_float_model(model);
   w.u64(bytes.size());
@@ -116,6 +91,31 @@ FloatMlp initial_network(const TrainConfig& config) {
 }
 
 struct Trainer::Impl {
+  struct Env {
+    Encounter encounter;
+    std::unique_ptr<EncounterRun> run;
+    CounterRng explore{0, 0};
+    std::array<float, kFeatures> obs{};
+  };
+
+  struct Recent {
+    std::array<std::uint8_t, kRecentEpisodes> flags{};  // bit 0 NMAC, 1 alert, 2 reversal
+    std::size_t size = 0;
+    std::size_t head = 0;
+    void push(std::uint8_t f) {
+      flags[head] = f;
+      head = (head + 1) % kRecentEpisodes;
+      size = size < kRecentEpisodes ? size + 1 : size;
+    }
+    double share(int bit) const {
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < size; ++i) {
+        n += (flags[i] >> bit) & 1U;
+      }
+      return size == 0 ? 0.0 : static_cast<double>(n) / static_cast<double>(size);
+    }
+  };
+
   TrainConfig config;
   std::string hash;
   std::filesystem::path dir;

@@ -6,6 +6,7 @@ add_library(acas_sim STATIC
   encounter.cc
   encounter_file.cc
   closed_loop.cc
+  encounter_source.cc
   uniform_generator.cc
   config_json.cc)
 target_include_directories(acas_sim PUBLIC ${PROJECT_SOURCE_DIR})

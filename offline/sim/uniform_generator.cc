@@ -6,7 +6,6 @@
 #include <string>
 
 #include "offline/common/counter_rng.h"
-#include "offline/common/parallel.h"
 
 namespace acas::offline {
 
@@ -53,17 +52,6 @@ std::vector<CommandSegment> intruder_commands(const UniformEncounterConfig& c, d
     maneuver = !maneuver;
   }
   return segments;
-}
-
-// Flies an aircraft on its own commands for `substeps_total` substeps, as EncounterRun would.
-AircraftState fly(AircraftState s, const std::vector<CommandSegment>& commands,
-                  std::uint64_t substeps_total, const DynamicsConfig& dynamics) {
-  const double dt = 1.0 / dynamics.substeps;
-  for (std::uint64_t k = 0; k < substeps_total; ++k) {
-    integrate(s, command_at(commands, static_cast<std::uint32_t>(k / dynamics.substeps)), dt,
-              dynamics);
-  }
-  return s;
 }
 
 Encounter draw_candidate(const UniformEncounterConfig& c, const DynamicsConfig& dynamics,
@@ -153,69 +141,16 @@ GeneratedSet generate_uniform_set(const UniformEncounterConfig& config,
                                   std::optional<double> fraction, std::uint64_t seed,
                                   unsigned threads, double max_candidates_per_encounter) {
   validate(config);
-  GeneratedSet set;
-  set.encounters.reserve(count);
-  if (!fraction) {
-    set.encounters.resize(count);
-    parallel_for(count, threads, [&](std::size_t begin, std::size_t end, unsigned) {
-      for (std::size_t i = begin; i < end; ++i) {
-        set.encounters[i] = draw_uniform_encounter(config, dynamics, seed, i);
-      }
-    });
-    set.candidates = count;
-    for (const Encounter& e : set.encounters) {
-      set.nominal_nmac_candidates += e.nominal_nmac ? 1 : 0;
-    }
-    return set;
-  }
-  const double f = *fraction;
-  if (!(f >= 0.0 && f <= 1.0)) {
-    throw std::invalid_argument("nominal NMAC fraction must be in [0, 1]");
-  }
-  const auto want_nmac = static_cast<std::size_t>(std::llround(f * static_cast<double>(count)));
-  const std::size_t want_clear = count - want_nmac;
-  const auto limit = static_cast<std::uint64_t>(
-      max_candidates_per_encounter * static_cast<double>(std::max<std::size_t>(count, 1)));
-  std::size_t have_nmac = 0;
-  std::size_t have_clear = 0;
-  // Candidates are drawn in parallel blocks but kept strictly in id order, so the set is the
-  // same for any thread count.
-  constexpr std::size_t kBlock = 4096;
-  std::vector<Encounter> block(kBlock);
-  std::uint64_t next_id = 0;
-  while (have_nmac < want_nmac || have_clear < want_clear) {
-    if (next_id >= limit) {
-      throw std::runtime_error(
-          "uniform encounters: after " + std::to_string(next_id) + " candidates only " +
-          std::to_string(have_nmac) + " of " + std::to_string(want_nmac) + " nominal-NMAC and " +
-          std::to_string(have_clear) + " of " + std::to_string(want_clear) +
-          " other encounters were found; this generator config rarely gives the requested "
-          "kind: change the fraction or the geometry (hmd_max_ft, vmd_max_ft)");
-    }
-    const std::uint64_t first = next_id;
-    parallel_for(kBlock, threads, [&](std::size_t begin, std::size_t end, unsigned) {
-      for (std::size_t i = begin; i < end; ++i) {
-        block[i] = draw_uniform_encounter(config, dynamics, seed, first + i);
-      }
-    });
-    for (std::size_t i = 0; i < kBlock && (have_nmac < want_nmac || have_clear < want_clear); ++i) {
-      Encounter& e = block[i];
-      ++set.candidates;
-      set.nominal_nmac_candidates += e.nominal_nmac ? 1 : 0;
-      std::size_t& have = e.nominal_nmac ? have_nmac : have_clear;
-      if (have < (e.nominal_nmac ? want_nmac : want_clear)) {
-        ++have;
-        set.encounters.push_back(std::move(e));
-      }
-    }
-    next_id = first + kBlock;
-  }
-  const double natural = static_cast<double>(set.nominal_nmac_candidates) /
-                         static_cast<double>(std::max<std::uint64_t>(set.candidates, 1));
-  for (Encounter& e : set.encounters) {
-    e.weight = e.nominal_nmac ? natural / f : (1.0 - natural) / (1.0 - f);
-  }
-  return set;
+  SetRequest request;
+  request.count = count;
+  request.nominal_nmac_fraction = fraction;
+  request.threads = threads;
+  request.max_candidates_per_encounter = max_candidates_per_encounter;
+  request.source = "uniform encounters";
+  request.advice = "change the fraction or the geometry (hmd_max_ft, vmd_max_ft)";
+  return generate_stratified_set(
+      [&](std::uint64_t id) { return draw_uniform_encounter(config, dynamics, seed, id); },
+      request);
 }
 
 }  // namespace acas::offline

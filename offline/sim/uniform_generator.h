@@ -11,6 +11,7 @@
 #include "offline/sim/closed_loop.h"
 #include "offline/sim/dynamics.h"
 #include "offline/sim/encounter.h"
+#include "offline/sim/encounter_source.h"
 
 namespace acas::offline {
 
@@ -52,17 +53,10 @@ Encounter draw_uniform_encounter(const UniformEncounterConfig& config,
                                  const DynamicsConfig& dynamics, std::uint64_t seed,
                                  std::uint64_t id);
 
-struct GeneratedSet {
-  std::vector<Encounter> encounters;
-  std::uint64_t candidates = 0;               // ids drawn
-  std::uint64_t nominal_nmac_candidates = 0;  // of them, with a nominal NMAC
-};
-
-// `count` encounters. Without a fraction: ids 0 .. count-1, weight 1. With a fraction f: ids
-// are drawn in order and each kept while its stratum (nominal NMAC or not) still has room, until
-// round(f * count) have an NMAC and the rest do not; each encounter's weight is its stratum's
-// share among all candidates drawn divided by its share in the set. Throws std::runtime_error if
-// a stratum cannot be filled within max_candidates_per_encounter * count draws.
+// `count` encounters (generate_stratified_set). Without a fraction: ids 0 .. count-1, weight 1.
+// With a fraction f: each encounter's weight is its stratum's share among all candidates drawn
+// divided by its share in the set. Throws std::runtime_error if a stratum cannot be filled within
+// max_candidates_per_encounter * count draws.
 GeneratedSet generate_uniform_set(const UniformEncounterConfig& config,
                                   const DynamicsConfig& dynamics, std::size_t count,
                                   std::optional<double> nominal_nmac_fraction, std::uint64_t seed,

@@ -10,6 +10,7 @@
 
 #include "offline/common/atomic_file.h"
 #include "offline/export/signing_key.h"
+#include "offline/model/float_model_file.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "tools/acas/build_info.h"
 
@@ -27,6 +28,49 @@ const mlp::KernelOps& choose_kernel(const std::string& flag) {
                              "): " + mlp::to_string(status));
   }
   return *ops;
+}
+
+std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
+                                          const std::vector<offline::Encounter>& calibration,
+                                          const offline::FlyOptions& options,
+                                          std::size_t calibration_encounters) {
+  const mlp::KernelOps& kernel = choose_kernel(source.kernel);
+  const std::vector<std::uint8_t> bytes = offline::read_file(source.model);
+  auto loaded = std::make_unique<LoadedPolicy>();
+  if (offline::has_float_model_magic(bytes)) {
+    loaded->float_model = offline::load_float_model(source.model);
+    const offline::FloatMlp& model = loaded->float_model;
+    offline::check_observation_contract(static_cast<std::size_t>(model.input_dim()),
+                                        static_cast<std::size_t>(model.output_dim()),
+                                        model.observation_version(), source.model);
+    loaded->policy = offline::float_policy(model);
+    if (source.float_model_as_float) {
+      loaded->description = {{"path", "float"}, {"model", source.model}};
+    } else {
+      const Eigen::MatrixXf observations = offline::collect_observations(
+          calibration, loaded->policy, options, calibration_encounters);
+      loaded->quantized = offline::quantize(loaded->float_model, observations, {});
+      loaded->policy = offline::int8_policy(loaded->quantized, kernel);
+      loaded->description = {{"path", "int8"},
+                             {"quantized_from", source.model},
+                             {"calibration_observations", observations.cols()}};
+    }
+  } else {
+    if (source.pubkey.empty()) {
+      throw std::invalid_argument(source.model + " is a blob: give its public key with --pubkey");
+    }
+    try {
+      loaded->policy = offline::blob_policy(bytes, offline::read_public_key(source.pubkey), kernel);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(source.model + ": " + e.what());
+    }
+    loaded->description = {{"path", "int8"}, {"blob", source.model}};
+  }
+  if (loaded->description["path"] == "int8") {
+    loaded->description["kernel"] = mlp::to_string(kernel.id);
+  }
+  loaded->description["policy"] = loaded->policy()->describe();
+  return loaded;
 }
 
 ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,

@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "offline/eval/evaluate.h"
 #include "offline/export/exporter.h"
+#include "offline/model/float_mlp.h"
+#include "offline/quantize/quantize.h"
 #include "runtime/core/blob/blob_loader.h"
 #include "runtime/core/mlp/kernel.h"
 
@@ -25,6 +28,25 @@ struct ArmedBlob {
 };
 ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
                    const mlp::KernelOps& kernel);
+
+// A model file as a policy, the same way for every command that flies one. A float model
+// (`acas train`'s model.fmlp) flies as float, or is quantized to int8 on the observations the
+// float policy itself meets on the calibration encounters, as `acas export` would. A blob is
+// verified under the public key and always int8. The policy points into this object.
+struct PolicySource {
+  std::string model, pubkey, kernel;
+  bool float_model_as_float = false;  // a blob is int8 whatever this says
+};
+struct LoadedPolicy {
+  offline::FloatMlp float_model;
+  offline::QuantizedModel quantized;
+  offline::PolicyFactory policy;
+  nlohmann::json description;  // "path" (int8 or float) and where it came from
+};
+std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
+                                          const std::vector<offline::Encounter>& calibration,
+                                          const offline::FlyOptions& options,
+                                          std::size_t calibration_encounters);
 
 std::string hex(std::span<const std::uint8_t> bytes);
 

@@ -1,5 +1,6 @@
 // `acas plot`: pictures. `policy` draws the advisory a model issues over a grid of intruder
-// positions (the paper's policy plot); `training` draws the curves of an `acas train` log.
+// positions (the paper's policy plot); `training` draws the curves of an `acas train` log;
+// `encounters` draws the first encounters of a set, top-down and altitude against time.
 #include <algorithm>
 #include <cctype>
 #include <cstring>
@@ -11,9 +12,12 @@
 #include "offline/eval/evaluate.h"
 #include "offline/export/signing_key.h"
 #include "offline/model/float_model_file.h"
+#include "offline/plot/encounter_plot.h"
 #include "offline/plot/line_chart.h"
 #include "offline/plot/policy_plot.h"
 #include "offline/quantize/quantize.h"
+#include "offline/sim/config_json.h"
+#include "offline/sim/encounter_file.h"
 #include "offline/sim/uniform_generator.h"
 #include "runtime/core/advisory/actions.h"
 #include "tools/acas/cli_support.h"
@@ -35,6 +39,11 @@ struct TrainingPlotArgs {
   int width = 900, height = 900;
 };
 
+struct EncounterPlotArgs {
+  std::string set, out, title;
+  std::size_t count = 36;
+};
+
 // 0..8 or an advisory name in any case ("coc", "Climb-Left").
 std::uint8_t parse_action(const std::string& text) {
   std::string upper = text;
@@ -52,43 +61,21 @@ std::uint8_t parse_action(const std::string& text) {
   throw std::invalid_argument("--previous-action '" + text + "': give 0..8 or one of " + names);
 }
 
-bool is_float_model(const std::vector<std::uint8_t>& bytes) {
-  return bytes.size() >= 8 && std::memcmp(bytes.data(), offline::kFloatModelMagic, 8) == 0;
-}
-
 void run_policy_plot(PolicyPlotArgs& a) {
   a.state.previous_action = parse_action(a.previous);
   offline::plot::validate(a.state);
   offline::plot::image_format_for(a.out);  // a wrong extension fails before any model work
 
-  const std::vector<std::uint8_t> bytes = offline::read_file(a.model);
-  // Owned here: the policies point into them.
-  offline::FloatMlp float_model;
-  offline::QuantizedModel quantized;
-  offline::PolicyFactory policy;
-  if (is_float_model(bytes)) {
-    float_model = offline::load_float_model(a.model);
-    policy = offline::float_policy(float_model);  // checks the observation contract
-    if (a.int8) {
-      // Calibrated on what the float policy meets in flight, as `acas eval` does.
-      const offline::UniformEncounterConfig encounters;
-      const offline::DynamicsConfig dynamics;
-      const offline::GeneratedSet set = offline::generate_uniform_set(
-          encounters, dynamics, a.calibration_encounters, std::nullopt, 1, 0);
-      offline::FlyOptions options;
-      options.dynamics = dynamics;
-      const Eigen::MatrixXf calibration =
-          offline::collect_observations(set.encounters, policy, options, a.calibration_encounters);
-      quantized = offline::quantize(float_model, calibration, {});
-      policy = offline::int8_policy(quantized, choose_kernel(a.kernel));
-    }
-  } else {
-    if (a.pubkey.empty()) {
-      throw std::invalid_argument(a.model + " is a blob: give its public key with --pubkey");
-    }
-    policy =
-        offline::blob_policy(bytes, offline::read_public_key(a.pubkey), choose_kernel(a.kernel));
-  }
+  // A float model plotted --int8 is calibrated on what the float policy meets in flight.
+  const offline::DynamicsConfig dynamics;
+  const offline::GeneratedSet calibration = offline::generate_uniform_set(
+      offline::UniformEncounterConfig{}, dynamics, a.calibration_encounters, std::nullopt, 1, 0);
+  offline::FlyOptions options;
+  options.dynamics = dynamics;
+  const std::unique_ptr<LoadedPolicy> loaded = load_policy(
+      {.model = a.model, .pubkey = a.pubkey, .kernel = a.kernel, .float_model_as_float = !a.int8},
+      calibration.encounters, options, a.calibration_encounters);
+  const offline::PolicyFactory& policy = loaded->policy;
   const std::string title =
       std::filesystem::path(a.model).filename().string() + ": " + policy()->describe();
   const offline::plot::PolicyPlotResult result =
@@ -113,10 +100,25 @@ void run_training_plot(const TrainingPlotArgs& a) {
             << log.eval.size() << " evaluations)\n";
 }
 
+// Flown under the dynamics the set was generated with, as `acas eval` flies it.
+void run_encounter_plot(const EncounterPlotArgs& a) {
+  offline::plot::image_format_for(a.out);
+  const offline::EncounterSet set = offline::load_encounter_set(a.set);
+  const std::string title = a.title.empty() ? std::filesystem::path(a.set).filename().string() +
+                                                  ": " + offline::to_string(set.source) +
+                                                  " encounters, seed " + std::to_string(set.seed)
+                                            : a.title;
+  const offline::plot::EncounterPlotResult result = offline::plot::render_encounter_plot(
+      set.encounters, offline::generation_dynamics(set), a.count, title, a.out);
+  std::cout << "wrote " << a.out << " (" << result.drawn << " of " << set.encounters.size()
+            << " encounters, " << result.width << "x" << result.height << ")\n";
+}
+
 }  // namespace
 
 void add_plot_commands(CLI::App& app) {
-  auto* group = app.add_subcommand("plot", "Draw pictures of a policy or a training run");
+  auto* group =
+      app.add_subcommand("plot", "Draw pictures of a policy, a training run or an encounter set");
   group->require_subcommand(1);
 
   auto* policy = group->add_subcommand(
@@ -180,6 +182,17 @@ void add_plot_commands(CLI::App& app) {
   training->add_option("--height", t->height, "Image height, px")->capture_default_str();
   training->add_option("-o,--output", t->out, "Output image (.png or .svg)")->required();
   training->callback([t] { run_training_plot(*t); });
+
+  auto* encounters = group->add_subcommand(
+      "encounters", "The first encounters of a set: top-down tracks and altitude against time");
+  auto e = std::make_shared<EncounterPlotArgs>();
+  encounters->add_option("set", e->set, "Encounter set file")->required()->check(CLI::ExistingFile);
+  encounters->add_option("--count", e->count, "Encounters to draw, from the first")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{400}))
+      ->capture_default_str();
+  encounters->add_option("--title", e->title, "Title (default: the file, its source and seed)");
+  encounters->add_option("-o,--output", e->out, "Output image (.png or .svg)")->required();
+  encounters->callback([e] { run_encounter_plot(*e); });
 }
 
 }  // namespace acas::cli

@@ -1,0 +1,78 @@
+// LLCEM encounters as a source of encounter sets: candidate `id` of stream `seed` is drawn from
+// the model (or, for NMAC-rich sets, from a mixture that also draws from the model's NMAC cell by
+// likelihood weighting), turned into an Encounter, labelled by flying it unequipped, and the set
+// is stratified like the uniform source's (schemas/encounters.md, "LLCEM source").
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string_view>
+
+#include "offline/llcem/model.h"
+#include "offline/llcem/sampler.h"
+#include "offline/llcem/trajectory.h"
+#include "offline/sim/encounter_source.h"
+
+namespace acas::offline::llcem {
+
+// How NMAC-rich sets get their NMACs (SPEC 4.5): rejection draws from the model alone and keeps
+// what comes (about 0.3 % are NMACs); likelihood weighting also draws candidates with hmd and vmd
+// clamped to their first bins, the NMAC cylinder, weighted by the probability of those bins.
+enum class NmacMethod : std::uint8_t { kLikelihoodWeighting, kRejection };
+const char* to_string(NmacMethod method);
+// "weighting" or "rejection"; throws std::invalid_argument otherwise.
+NmacMethod nmac_method_from_string(std::string_view text);
+
+struct LlcemConfig {
+  SamplerConfig sampler;  // Dirichlet prior, T = 50 s
+  std::uint32_t tca_s = 40;
+  NmacMethod nmac_method = NmacMethod::kLikelihoodWeighting;
+};
+nlohmann::json to_json(const LlcemConfig& config);
+
+struct LlcemDraw {
+  Encounter encounter;  // nominal_nmac set, weight p / q
+  Sample sample;
+  TcaGeometry tca;
+  bool from_nmac_cell = false;  // drawn with hmd and vmd clamped
+};
+
+class LlcemSource {
+ public:
+  // Keeps a reference to `model`. Throws std::invalid_argument for a bad config (TCA not inside
+  // the duration, a bad prior) or a model that lacks the variables an encounter needs.
+  LlcemSource(const Model& model, const LlcemConfig& config, const DynamicsConfig& dynamics);
+
+  // Candidate `id` of stream `seed`, a function of (seed, id, model_share) alone. With
+  // probability model_share it comes from the model itself, otherwise from its NMAC cell; its
+  // weight is p / q for that mixture q. Draws that SPEC 4.3 rejects (no closest approach) and
+  // NMAC-cell draws the model gives probability 0 are redrawn from the same stream.
+  LlcemDraw draw(std::uint64_t seed, std::uint64_t id, double model_share = 1.0) const;
+
+  // The mixture's model share for a set: 1 without a fraction or by rejection, else 1 - f (at
+  // least kMinModelShare, so every NMAC the model can give stays reachable with a bounded
+  // weight), which makes about a share f of the candidates NMACs.
+  double model_share(std::optional<double> nominal_nmac_fraction) const;
+  static constexpr double kMinModelShare = 0.05;
+
+  // generate_stratified_set over draw(seed, id, model_share(fraction)).
+  GeneratedSet generate(std::size_t count, std::optional<double> nominal_nmac_fraction,
+                        std::uint64_t seed, unsigned threads,
+                        double max_candidates_per_encounter = 100.0) const;
+
+  const Sampler& sampler() const { return sampler_; }
+  const Roles& roles() const { return roles_; }
+  const LlcemConfig& config() const { return config_; }
+
+ private:
+  LlcemConfig config_;
+  DynamicsConfig dynamics_;
+  Sampler sampler_;
+  Roles roles_;
+  std::array<Clamp, 2> nmac_cell_;
+};
+
+}  // namespace acas::offline::llcem
