@@ -59,6 +59,24 @@ add_library(acas_can STATIC
 target_include_directories(acas_can PUBLIC ${PROJECT_SOURCE_DIR})
 acas_runtime_target(acas_can)
 
+# --- tracks: the intruder track table (join, checks, coasting, drop) -----------------------------
+add_library(acas_tracks STATIC core/tracks/track_table.cc)
+target_include_directories(acas_tracks PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(acas_tracks PUBLIC acas_can)
+acas_runtime_target(acas_tracks)
+
+# --- threat: the multi-threat rule (also the offline evaluator's per-row choice) -----------------
+add_library(acas_threat STATIC core/threat/multi_threat.cc)
+target_include_directories(acas_threat PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(acas_threat PUBLIC acas_mlp)
+acas_runtime_target(acas_threat)
+
+# --- fc: the flight core, free of I/O (modes, cycle, advisory and status frames) -----------------
+add_library(acas_fc STATIC core/fc/flight_core.cc)
+target_include_directories(acas_fc PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(acas_fc PUBLIC acas_tracks acas_threat acas_blob acas_obs acas_can)
+acas_runtime_target(acas_fc)
+
 # --- platform/linux: CAN transports (SocketCAN, Unix socket pair), timerfd, epoll loop -----------
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   add_library(acas_platform_linux STATIC
@@ -75,4 +93,16 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   if(ACAS_SANITIZE)
     target_compile_options(acas_platform_linux INTERFACE -fno-sanitize=vptr)
   endif()
+endif()
+
+# --- the flight binary: acas-fc, and its loop (also driven in-process by tests and benchmarks) ---
+if(TARGET acas_platform_linux)
+  add_library(acas_flight_loop STATIC platform/linux/flight_loop.cc)
+  target_include_directories(acas_flight_loop PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(acas_flight_loop PUBLIC acas_fc acas_platform_linux)
+  acas_runtime_target(acas_flight_loop)
+
+  add_executable(acas-fc platform/linux/acas_fc_main.cc)
+  target_link_libraries(acas-fc PRIVATE acas_flight_loop)
+  acas_runtime_target(acas-fc)
 endif()

@@ -19,7 +19,8 @@ constexpr std::size_t kFeatures = obs::kFeatureCount;
 // Flies encounters [begin, end) in lockstep: one batched decision per second for all that are
 // still in the air.
 void fly_chunk(const std::vector<Encounter>& encounters, std::size_t begin, std::size_t end,
-               Policy& policy, const FlyOptions& options, std::vector<EncounterOutcome>& out) {
+               Policy& policy, const FlyOptions& options, std::vector<EncounterOutcome>& out,
+               std::vector<ActionTrace>* traces) {
   const std::size_t n = end - begin;
   std::vector<EncounterRun> runs;
   runs.reserve(n);
@@ -45,32 +46,62 @@ void fly_chunk(const std::vector<Encounter>& encounters, std::size_t begin, std:
                   {});
     for (std::size_t j = 0; j < active.size(); ++j) {
       EncounterRun& run = runs[active[j]];
-      EncounterOutcome& o = out[begin + active[j]];
       const std::uint32_t t = run.state().time_s;
-      const StepResult r = run.step(actions[j]);
-      if (r.events.alert) {
-        o.first_alert_s = o.first_alert_s < 0 ? static_cast<std::int32_t>(t) : o.first_alert_s;
-        ++o.alert_seconds;
+      record_step(out[begin + active[j]], t, fly_step(run, actions[j], options.open_loop));
+      if (traces != nullptr) {
+        (*traces)[begin + active[j]].push_back(actions[j]);
       }
     }
   }
   for (std::size_t k = 0; k < n; ++k) {
-    const RunState& s = runs[k].state();
-    EncounterOutcome& o = out[begin + k];
-    o.nmac = s.nmac;
-    o.alert = s.alerted;
-    o.reversal = s.reversed;
-    o.seconds_flown = s.time_s;
-    o.min_horizontal_ft = s.min_horizontal_ft;
-    o.vertical_at_min_horizontal_ft = s.min_vertical_at_min_horizontal_ft;
+    finish_outcome(out[begin + k], runs[k].state());
   }
 }
 
 }  // namespace
 
+StepResult fly_step(EncounterRun& run, std::uint8_t action, bool open_loop) {
+  if (!open_loop) {
+    return run.step(action);
+  }
+  if (action >= advisory::kActionCount) {
+    throw std::invalid_argument("action " + std::to_string(action) + " is not in 0..8");
+  }
+  // The run flies clear of conflict; its advisory state and alert / reversal flags are then set
+  // to what issuing `action` makes of the state before the step.
+  RunState decided = run.state();
+  const advisory::AdvisoryEvents events = decided.advisory.update(action);
+  StepResult result = run.step(advisory::kClearOfConflict);
+  RunState flown = run.state();
+  flown.advisory = decided.advisory;
+  flown.alerted = decided.alerted || events.alert;
+  flown.reversed = decided.reversed || events.reversal;
+  run.restore(flown);
+  result.events = events;
+  return result;
+}
+
+void record_step(EncounterOutcome& outcome, std::uint32_t t, const StepResult& result) {
+  if (result.events.alert) {
+    if (outcome.first_alert_s < 0) {
+      outcome.first_alert_s = static_cast<std::int32_t>(t);
+    }
+    ++outcome.alert_seconds;
+  }
+}
+
+void finish_outcome(EncounterOutcome& outcome, const RunState& state) {
+  outcome.nmac = state.nmac;
+  outcome.alert = state.alerted;
+  outcome.reversal = state.reversed;
+  outcome.seconds_flown = state.time_s;
+  outcome.min_horizontal_ft = state.min_horizontal_ft;
+  outcome.vertical_at_min_horizontal_ft = state.min_vertical_at_min_horizontal_ft;
+}
+
 std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encounters,
-                                             const PolicyFactory& policy,
-                                             const FlyOptions& options) {
+                                             const PolicyFactory& policy, const FlyOptions& options,
+                                             std::vector<ActionTrace>* traces) {
   // The workers are the parallelism here: Eigen products inside them stay on their own thread
   // (each would otherwise start an OpenMP team of its own and oversubscribe the cores).
   const int eigen_threads = Eigen::nbThreads();
@@ -80,6 +111,9 @@ std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encou
     ~Restore() { Eigen::setNbThreads(threads); }
   } restore{eigen_threads};
   std::vector<EncounterOutcome> out(encounters.size());
+  if (traces != nullptr) {
+    traces->assign(encounters.size(), {});
+  }
   const std::size_t chunk = policy()->max_batch();
   const std::size_t chunks = (encounters.size() + chunk - 1) / chunk;
   std::atomic<std::size_t> next{0};
@@ -91,7 +125,7 @@ std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encou
     for (std::size_t c = next++; c < chunks; c = next++) {
       const std::size_t begin = c * chunk;
       const std::size_t end = std::min(begin + chunk, encounters.size());
-      fly_chunk(encounters, begin, end, *p, options, out);
+      fly_chunk(encounters, begin, end, *p, options, out, traces);
       const std::size_t done = finished += end - begin;
       if (options.progress && worker == 0) {
         const std::lock_guard lock(progress_mutex);

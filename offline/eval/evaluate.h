@@ -1,6 +1,8 @@
 // Closed-loop evaluation of a policy on an encounter set: every encounter flown through the
 // flight code's observation and advisory state, batched across encounters, on several threads;
-// then the DESIGN.md metrics with 95 % confidence intervals and the paper's score.
+// then the DESIGN.md metrics with 95 % confidence intervals and the paper's score. Open loop and
+// the per-cycle advisory trace are the offline side of the flight computer's end-to-end tests
+// (offline/stream): the same encounters over CAN must give the same advisories.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,15 +34,32 @@ struct FlyOptions {
   DynamicsConfig dynamics;
   NmacConfig nmac;
   unsigned threads = 0;  // 0: all hardware threads
+  // Open loop: each advisory is decided and fed back into the next observation (the advisory
+  // state, as on the flight computer) but not flown: the ownship keeps to its own commands.
+  bool open_loop = false;
   // Called now and then from one thread with the number of encounters finished.
   std::function<void(std::size_t)> progress;
 };
 
+// The advisory of every cycle of one encounter: actions[t] was issued at t s.
+using ActionTrace = std::vector<std::uint8_t>;
+
 // Outcomes in the order of `encounters`. The same for any thread count: encounters are flown in
-// fixed chunks (of the policy's max batch), and each chunk's decisions depend only on it.
+// fixed chunks (of the policy's max batch), and each chunk's decisions depend only on it. With
+// `traces`, it is resized to one trace per encounter and receives every advisory issued.
 std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encounters,
-                                             const PolicyFactory& policy,
-                                             const FlyOptions& options);
+                                             const PolicyFactory& policy, const FlyOptions& options,
+                                             std::vector<ActionTrace>* traces = nullptr);
+
+// One decided advisory applied to a run: closed loop, EncounterRun::step; open loop, the advisory
+// state takes it and its events count, while the ownship flies as with clear of conflict. The
+// evaluator and the track streamer both advance encounters through this and the two below, so
+// that the same advisories make the same outcomes.
+StepResult fly_step(EncounterRun& run, std::uint8_t action, bool open_loop);
+// Counts the advisory issued at `t` s into the outcome.
+void record_step(EncounterOutcome& outcome, std::uint32_t t, const StepResult& result);
+// Fills what the run's final state decides (NMAC, alert, reversal, separations, time flown).
+void finish_outcome(EncounterOutcome& outcome, const RunState& state);
 
 // Observations the policy meets when it flies the first `max_encounters` encounters (features x
 // count): calibration data for post-training quantization that looks like flight, not like

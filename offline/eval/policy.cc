@@ -7,6 +7,7 @@
 #include "runtime/core/blob/blob_loader.h"
 #include "runtime/core/config/capacities.h"
 #include "runtime/core/obs/observation.h"
+#include "runtime/core/threat/multi_threat.h"
 
 namespace acas::offline {
 
@@ -59,9 +60,17 @@ class EnginePolicy : public Policy {
     if (status != mlp::EngineStatus::kOk) {
       throw std::runtime_error(std::string("int8 inference failed: ") + mlp::to_string(status));
     }
+    // Each row is one encounter's single intruder: the flight core's multi-threat rule with one
+    // threat, so that the evaluator and the flight computer cannot choose differently.
     for (std::size_t b = 0; b < batch; ++b) {
-      actions[b] = static_cast<std::uint8_t>(
-          mlp::select_output(out.subspan(b * kActions, kActions), engine().rule()));
+      threat::Choice choice;
+      const threat::ThreatStatus chosen =
+          threat::choose(out.subspan(b * kActions, kActions), 1, engine().rule(), {}, choice);
+      if (chosen != threat::ThreatStatus::kOk) {
+        throw std::runtime_error(std::string("advisory choice failed: ") +
+                                 threat::to_string(chosen));
+      }
+      actions[b] = choice.action;
     }
     if (!q.empty()) {
       std::copy(out.begin(), out.end(), q.begin());

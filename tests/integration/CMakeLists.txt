@@ -3,7 +3,8 @@
 if(NOT ACAS_SANITIZE)
   acas_add_test(no_allocation_test
     SOURCES no_allocation_test.cc
-    LIBS acas_blob acas_export acas_test_support acas_platform_linux
+    LIBS acas_blob acas_export acas_test_support acas_platform_linux acas_fc_test_support
+         acas_fc_loop_driver
     LABELS alloc)
   if(ACAS_STATIC_LINK)
     target_compile_definitions(no_allocation_test PRIVATE ACAS_WRAP_HEAP=1)
@@ -18,4 +19,20 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME train_cli_test
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.sh $<TARGET_FILE:acas>)
   set_tests_properties(train_cli_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
+endif()
+
+# Reward-tuning studies end to end through the local executor (real `acas tune task` processes):
+# SIGKILL and resume, rescore, overrides, bad input. Only where `acas tune` is built (SQLite).
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
+  add_test(NAME tune_cli_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_cli_test.sh $<TARGET_FILE:acas>)
+  set_tests_properties(tune_cli_test PROPERTIES LABELS "integration;offline" TIMEOUT 900)
+endif()
+# The Slurm executor on a real one-node cluster that the script starts on localhost (root and
+# Debian's slurmctld, slurmd, munge: tools/setup.sh --slurm); skipped where they are missing.
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
+  add_test(NAME tune_slurm_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_slurm_test.sh $<TARGET_FILE:acas>)
+  set_tests_properties(tune_slurm_test PROPERTIES LABELS "slurm;offline" TIMEOUT 600
+    SKIP_RETURN_CODE 77)
 endif()

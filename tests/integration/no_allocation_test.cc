@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <new>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "offline/export/blob_writer.h"
@@ -17,6 +20,8 @@
 #include "runtime/platform/linux/monotonic_clock.h"
 #include "runtime/platform/linux/unix_transport.h"
 #include "tests/support/random_network.h"
+#include "tests/unit/fc/fc_test_support.h"
+#include "tests/unit/fc/loop_driver.h"
 
 // A dynamically linked binary replaces the malloc family by defining it (glibc supports that
 // interposition) and forwards to glibc's internal entry points. A static binary cannot: static
@@ -264,6 +269,108 @@ TEST(NoAllocation, TwentyThousandPlatformCycles) {
   EXPECT_EQ(echoed, kCycles);
   EXPECT_EQ(unit.counters().received, kCycles);
   EXPECT_EQ(stopwatch.cycles(), kCycles);
+}
+
+// The flight core's cycles with a full track table: frames in, 32 observations, one batched
+// inference, the multi-threat rule, the advisory, Q-value and status frames out.
+TEST(NoAllocation, FlightCoreCyclesWithAFullTrackTable) {
+  const offline::QuantizedModel model = fc::testing::observation_network({64, 64}, 17);
+  const fc::testing::TestBlob blob = fc::testing::make_blob(model);
+  std::vector<std::byte> arena(config::kArenaBytes);
+  auto core = std::make_unique<fc::FlightCore>();
+  fc::CoreConfig config;
+  config.timing = fc::TimingMode::kSync;
+  ASSERT_EQ(core->configure(config), fc::CoreStatus::kOk);
+  ASSERT_EQ(core->load_blob(blob.bytes, blob.trusted, fc::testing::best_kernel(), arena),
+            blob::BlobStatus::kOk);
+  fc::testing::InputSender sender;
+  constexpr std::uint32_t kCycles = 5000;
+  std::uint32_t advised = 0;
+  std::size_t frames_out = 0;
+  {
+    Trap trap;
+    for (std::uint32_t k = 0; k < kCycles; ++k) {
+      (void)core->on_frame(sender.ownship(fc::testing::cruising_ownship()));
+      for (std::uint8_t id = 0; id < config::kMaxIntruders; ++id) {
+        const obs::IntruderTrack t = fc::testing::head_on_intruder(
+            3000.0F + 250.0F * static_cast<float>(id) - static_cast<float>(k % 40) * 60.0F);
+        for (const can::Frame& f : sender.track(id, static_cast<std::uint8_t>(k % 16), t)) {
+          (void)core->on_frame(f);
+        }
+      }
+      (void)core->on_frame(sender.sync(k, k % 40 == 0));
+      frames_out += core->run_cycle().size();
+      frames_out += core->close_cycle(1).size();
+      advised += core->last_cycle().advised && core->last_cycle().threats == 32 ? 1U : 0U;
+    }
+  }
+  EXPECT_EQ(g_trapped_calls.load(), 0) << "heap calls in the flight core's cycles";
+  EXPECT_EQ(advised, kCycles);
+  EXPECT_EQ(frames_out, std::size_t{kCycles} * (fc::kMaxAdvisoryFrames + fc::kStatusFrames));
+}
+
+// The real flight loop in its thread, driven over the Unix transport: both sides together.
+TEST(NoAllocation, FlightLoopCyclesOverTheUnixTransport) {
+  const offline::QuantizedModel model = fc::testing::observation_network({64, 64}, 19);
+  const fc::testing::TestBlob blob = fc::testing::make_blob(model);
+  const std::string dir = ::testing::TempDir();
+  const std::string blob_path = dir + "no_allocation_loop.blob";
+  const std::string key_path = dir + "no_allocation_loop.pub";
+  {
+    std::FILE* f = std::fopen(blob_path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    ASSERT_EQ(std::fwrite(blob.bytes.data(), 1, blob.bytes.size(), f), blob.bytes.size());
+    std::fclose(f);
+    f = std::fopen(key_path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    for (const std::uint8_t b : blob.key.public_key.bytes) {
+      std::fprintf(f, "%02x", b);
+    }
+    std::fclose(f);
+  }
+  std::vector<std::uint8_t> buffer(platform::kMaxBlobBytes);
+  std::vector<std::byte> arena(config::kArenaBytes);
+  auto core = std::make_unique<fc::FlightCore>();
+  platform::FlightLoopOptions options;
+  options.core.timing = fc::TimingMode::kSync;
+  options.blob_path = blob_path.c_str();
+  options.pubkey_path = key_path.c_str();
+  options.kernel = &fc::testing::best_kernel();
+  options.blob_buffer = buffer;
+  options.arena = arena;
+  options.log_fd = -1;
+  fc::testing::LoopDriver driver;
+  ASSERT_TRUE(driver.start(*core, options));
+  fc::testing::InputSender sender;
+  std::array<can::Frame, fc::testing::kMaxAnswerFrames> answer{};
+  const auto cycle = [&](std::uint32_t k) {
+    bool ok = driver.send(sender.ownship(fc::testing::cruising_ownship()));
+    for (std::uint8_t id = 0; id < 8; ++id) {
+      const obs::IntruderTrack t =
+          fc::testing::head_on_intruder(4000.0F + 500.0F * static_cast<float>(id));
+      for (const can::Frame& f : sender.track(id, static_cast<std::uint8_t>(k % 16), t)) {
+        ok = ok && driver.send(f);
+      }
+    }
+    ok = ok && driver.send(sender.sync(k));
+    return ok && driver.receive_answer(answer) == answer.size();
+  };
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    ASSERT_TRUE(cycle(k));
+  }
+  constexpr std::uint32_t kCycles = 3000;
+  std::uint32_t answered = 0;
+  {
+    Trap trap;
+    for (std::uint32_t k = 3; k < kCycles + 3; ++k) {
+      answered += cycle(k) ? 1U : 0U;
+    }
+  }
+  EXPECT_EQ(g_trapped_calls.load(), 0) << "heap calls in the flight loop";
+  EXPECT_EQ(answered, kCycles);
+  EXPECT_EQ(driver.stop(), platform::LoopExit::kPeerClosed);
+  std::remove(blob_path.c_str());
+  std::remove(key_path.c_str());
 }
 
 }  // namespace

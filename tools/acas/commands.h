@@ -15,5 +15,12 @@ void add_eval_command(CLI::App& app);
 #ifdef ACAS_HAVE_PLOT
 void add_plot_commands(CLI::App& app);
 #endif
+#ifdef ACAS_HAVE_TUNE
+void add_tune_commands(CLI::App& app);
+#endif
+#ifdef ACAS_HAVE_STREAM
+void add_stream_command(CLI::App& app);
+void add_replay_command(CLI::App& app);
+#endif
 
 }  // namespace acas::cli

@@ -1,5 +1,6 @@
 // `acas eval`: closed-loop evaluation of a model on an encounter set, through the runtime's int8
 // engine and observation code (default) or the float network, beside the unequipped baseline.
+// --open-loop and --trace give the offline side of the flight computer's CAN tests (acas stream).
 #include <cstring>
 #include <iomanip>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include "offline/common/atomic_file.h"
 #include "offline/common/progress.h"
 #include "offline/eval/evaluate.h"
+#include "offline/eval/trace.h"
 #include "offline/export/signing_key.h"
 #include "offline/model/float_model_file.h"
 #include "offline/quantize/quantize.h"
@@ -20,16 +22,13 @@ namespace acas::cli {
 namespace {
 
 struct EvalArgs {
-  std::string model, pubkey, encounters, json_out, kernel;
+  std::string model, pubkey, encounters, json_out, kernel, trace_out;
   bool use_float = false;
+  bool open_loop = false;
   unsigned threads = 0;
   std::vector<double> targets, weights;
   std::size_t calibration_encounters = 500;
 };
-
-bool is_float_model(const std::vector<std::uint8_t>& bytes) {
-  return bytes.size() >= 8 && std::memcmp(bytes.data(), offline::kFloatModelMagic, 8) == 0;
-}
 
 constexpr int kPolicyColumn = 48;
 
@@ -40,10 +39,11 @@ std::string cell(const offline::Proportion& p) {
 }
 
 offline::Metrics fly(const std::string& label, const std::vector<offline::Encounter>& encounters,
-                     const offline::PolicyFactory& policy, offline::FlyOptions options) {
+                     const offline::PolicyFactory& policy, offline::FlyOptions options,
+                     std::vector<offline::ActionTrace>* traces = nullptr) {
   offline::Progress progress(label, encounters.size());
   options.progress = [&](std::size_t done) { progress.update(done); };
-  const auto outcomes = offline::fly_encounters(encounters, policy, options);
+  const auto outcomes = offline::fly_encounters(encounters, policy, options, traces);
   progress.update(encounters.size());
   progress.finish();
   return offline::summarize(encounters, outcomes);
@@ -63,49 +63,23 @@ void run_eval(const EvalArgs& a) {
   offline::FlyOptions options;
   options.dynamics = offline::generation_dynamics(set);
   options.threads = a.threads;
-  const mlp::KernelOps& kernel = choose_kernel(a.kernel);
-
-  const std::vector<std::uint8_t> bytes = offline::read_file(a.model);
-  offline::FloatMlp float_model;
-  offline::QuantizedModel quantized;
-  offline::PolicyFactory policy;
-  nlohmann::json policy_json;
-  if (is_float_model(bytes)) {
-    float_model = offline::load_float_model(a.model);
-    offline::check_observation_contract(static_cast<std::size_t>(float_model.input_dim()),
-                                        static_cast<std::size_t>(float_model.output_dim()),
-                                        float_model.observation_version(), a.model);
-    policy = offline::float_policy(float_model);
-    if (!a.use_float) {
-      // Calibrated on what the float policy itself observes in flight.
-      const Eigen::MatrixXf calibration =
-          offline::collect_observations(set.encounters, policy, options, a.calibration_encounters);
-      quantized = offline::quantize(float_model, calibration, {});
-      policy = offline::int8_policy(quantized, kernel);
-      policy_json = {{"path", "int8"},
-                     {"quantized_from", a.model},
-                     {"calibration_observations", calibration.cols()}};
-    } else {
-      policy_json = {{"path", "float"}, {"model", a.model}};
-    }
-  } else {
-    if (a.use_float) {
-      throw std::invalid_argument(a.model + ": --float needs a float model; a blob is int8");
-    }
-    if (a.pubkey.empty()) {
-      throw std::invalid_argument(a.model + " is a blob: give its public key with --pubkey");
-    }
-    try {
-      policy = offline::blob_policy(bytes, offline::read_public_key(a.pubkey), kernel);
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(a.model + ": " + e.what());
-    }
-    policy_json = {{"path", "int8"}, {"blob", a.model}};
+  options.open_loop = a.open_loop;
+  const std::unique_ptr<LoadedPolicy> loaded =
+      load_policy({.model = a.model,
+                   .pubkey = a.pubkey,
+                   .kernel = a.kernel,
+                   .float_model_as_float = a.use_float},
+                  set.encounters, options, a.calibration_encounters);
+  if (a.use_float && loaded->description["path"] != "float") {
+    throw std::invalid_argument(a.model + ": --float needs a float model; a blob is int8");
   }
-  const std::string described = policy()->describe();
-  policy_json["policy"] = described;
+  const offline::PolicyFactory& policy = loaded->policy;
+  nlohmann::json policy_json = loaded->description;
+  const std::string described = policy_json["policy"];
 
-  const offline::Metrics equipped = fly("eval", set.encounters, policy, options);
+  std::vector<offline::ActionTrace> traces;
+  const offline::Metrics equipped =
+      fly("eval", set.encounters, policy, options, a.trace_out.empty() ? nullptr : &traces);
   const offline::Metrics unequipped =
       fly("unequipped", set.encounters, offline::unequipped_policy(), options);
   const offline::Score score = offline::score(equipped, score_config);
@@ -113,7 +87,8 @@ void run_eval(const EvalArgs& a) {
   const double risk_ratio = base > 0.0 ? equipped.p[offline::kNmac].value / base : 0.0;
 
   std::cout << std::setprecision(4) << "\n"
-            << a.encounters << ": " << equipped.encounters << " encounters\n"
+            << a.encounters << ": " << equipped.encounters << " encounters"
+            << (a.open_loop ? ", open loop (advisories not flown)" : "") << "\n"
             << std::left << std::setw(kPolicyColumn) << "policy" << std::setw(28)
             << "P(NMAC) [95% CI]" << std::setw(28) << "P(Alert)"
             << "P(Reversal)\n"
@@ -127,10 +102,14 @@ void run_eval(const EvalArgs& a) {
             << "score V = " << score.value << " (lower is better; S terms " << score.s[0] << ", "
             << score.s[1] << ", " << score.s[2] << ")\n";
 
+  if (!a.trace_out.empty()) {
+    offline::write_file_atomically(a.trace_out, offline::trace_csv(set.encounters, traces));
+    std::cout << "wrote " << a.trace_out << "\n";
+  }
   if (!a.json_out.empty()) {
     const nlohmann::json report = {{"encounters", a.encounters},
+                                   {"loop", a.open_loop ? "open" : "closed"},
                                    {"model", policy_json},
-                                   {"kernel", mlp::to_string(kernel.id)},
                                    {"metrics", offline::to_json(equipped)},
                                    {"unequipped", offline::to_json(unequipped)},
                                    {"risk_ratio", risk_ratio},
@@ -166,6 +145,12 @@ void add_eval_command(CLI::App& app) {
       ->expected(3);
   cmd->add_option("--weights", a->weights, "Score weights of the three")->expected(3);
   cmd->add_option("--json", a->json_out, "Write the report as JSON here");
+  cmd->add_flag("--open-loop", a->open_loop,
+                "Decide advisories and feed them back into the observation, but fly the ownship's "
+                "own commands (the counterpart of `acas stream` without --closed-loop)");
+  cmd->add_option("--trace", a->trace_out,
+                  "Write every cycle's advisory as CSV (encounter,t,action,advisory), the format "
+                  "of `acas stream --trace`");
   cmd->callback([a] { run_eval(*a); });
 }
 

@@ -20,6 +20,13 @@ int main(int argc, char** argv) {
 #ifdef ACAS_HAVE_PLOT
   acas::cli::add_plot_commands(app);
 #endif
+#ifdef ACAS_HAVE_TUNE
+  acas::cli::add_tune_commands(app);
+#endif
+#ifdef ACAS_HAVE_STREAM
+  acas::cli::add_stream_command(app);
+  acas::cli::add_replay_command(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

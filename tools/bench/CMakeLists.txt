@@ -25,3 +25,10 @@ target_link_libraries(eval_bench PRIVATE acas_rl acas_eval benchmark::benchmark)
 add_executable(tune_bench tune_bench.cc)
 acas_project_target(tune_bench)
 target_link_libraries(tune_bench PRIVATE acas_tune)
+
+# Flight cycle time: sync-mode cycles of the real flight loop with 32 intruders on the paper's
+# network over the Unix transport, times read back from the STATUS frames (docs/performance.md,
+# "Flight cycle time"; a plain program).
+add_executable(fc_cycle_bench fc_cycle_bench.cc)
+acas_project_target(fc_cycle_bench)
+target_link_libraries(fc_cycle_bench PRIVATE acas_fc_loop_driver acas_export acas_test_support)

@@ -5,3 +5,13 @@ acas_add_test(offline_tune_test
           overrides_test.cc
   LIBS acas_tune
   LABELS offline)
+
+# Studies: config, study file, Slurm executor pieces (where SQLite was found).
+if(TARGET acas_study)
+  acas_add_test(offline_study_test
+    SOURCES study_config_test.cc study_store_test.cc study_slurm_test.cc
+    LIBS acas_study
+    LABELS offline)
+  target_compile_definitions(offline_study_test PRIVATE
+    ACAS_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
+endif()

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# The Slurm executor against a real one-node cluster: munge, slurmctld and slurmd (Debian's
+# slurm-wlm) configured and started on localhost by this script (DESIGN.md, "Facts verified"),
+# then the same tiny study through sbatch job arrays and through the local executor: the same
+# seeds must give the same metrics. Needs root and the packages (tools/setup.sh --slurm); skipped
+# (exit 77) otherwise. Stops only the daemons it started. Usage: tune_slurm_test.sh ACAS_BINARY
+set -euo pipefail
+acas=$(readlink -f "$1")
+for tool in munged mungekey slurmctld slurmd sbatch squeue; do
+  command -v "${tool}" > /dev/null || { echo "tune_slurm_test: ${tool} not installed; skipped"; exit 77; }
+done
+[ "$(id -u)" -eq 0 ] || { echo "tune_slurm_test: needs root; skipped"; exit 77; }
+work=$(mktemp -d /tmp/tune_slurm_test.XXXXXX)
+chmod 755 "${work}"
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill "${pid}" 2>/dev/null || true; done
+  rm -rf "${work}"
+}
+trap cleanup EXIT
+fail() {
+  echo "tune_slurm_test: $*" >&2
+  tail -5 "${work}"/*.log >&2 2>/dev/null || true
+  exit 1
+}
+host=$(hostname -s)
+
+# munge: its own key and socket in the work directory, run as the munge user.
+mkdir -p "${work}/munge" "${work}/munge-run"
+chown munge:munge "${work}/munge" "${work}/munge-run"
+chmod 700 "${work}/munge"
+chmod 755 "${work}/munge-run"
+runuser -u munge -- mungekey -c -k "${work}/munge/munge.key"
+chmod 400 "${work}/munge/munge.key"
+socket="${work}/munge-run/munge.socket"
+runuser -u munge -- munged --key-file="${work}/munge/munge.key" --socket="${socket}" \
+  --pid-file="${work}/munge-run/munged.pid" --log-file="${work}/munge/munged.log" \
+  --seed-file="${work}/munge/seed"
+for _ in $(seq 1 100); do [ -s "${work}/munge-run/munged.pid" ] && break; sleep 0.1; done
+pids+=("$(cat "${work}/munge-run/munged.pid")")
+
+mkdir -p "${work}/state" "${work}/spool"
+cat > "${work}/slurm.conf" <<CONF
+ClusterName=acastest
+SlurmctldHost=${host}
+SlurmUser=root
+AuthType=auth/munge
+AuthInfo=socket=${socket}
+CredType=cred/munge
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+MpiDefault=none
+ReturnToService=2
+StateSaveLocation=${work}/state
+SlurmdSpoolDir=${work}/spool
+SlurmctldPidFile=${work}/slurmctld.pid
+SlurmdPidFile=${work}/slurmd.pid
+SlurmctldLogFile=${work}/slurmctld.log
+SlurmdLogFile=${work}/slurmd.log
+SlurmctldPort=16817
+SlurmdPort=16818
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+NodeName=${host} CPUs=$(nproc) State=UNKNOWN
+PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+CONF
+export SLURM_CONF="${work}/slurm.conf"
+slurmctld -i
+for _ in $(seq 1 100); do [ -s "${work}/slurmctld.pid" ] && break; sleep 0.1; done
+pids+=("$(cat "${work}/slurmctld.pid")")
+slurmd
+for _ in $(seq 1 100); do [ -s "${work}/slurmd.pid" ] && break; sleep 0.1; done
+pids+=("$(cat "${work}/slurmd.pid")")
+for _ in $(seq 1 300); do
+  sinfo -h -o %T 2>/dev/null | grep -q idle && break
+  sleep 0.1
+done
+sinfo -h -o %T | grep -q idle || fail "the node did not come up idle: $(sinfo 2>&1)"
+
+cat > "${work}/train.json" <<'JSON'
+{
+  "seed": 3, "total_steps": 2000, "environments": 8, "threads": 1,
+  "network": {"hidden": [16, 16]},
+  "dqn": {"batch_size": 32, "replay_capacity": 5000, "warmup_steps": 500},
+  "exploration": {"decay_steps": 1500},
+  "logging": {"log_every_steps": 500, "checkpoint_every_steps": 500},
+  "evaluation": {"every_steps": 0, "encounters": 20}
+}
+JSON
+write_config() {  # EXECUTOR_JSON FILE
+  cat > "$2" <<JSON
+{
+  "seed": 5, "training": "train.json", "initial_design": 2, "trials": 2, "seeds_per_trial": 2,
+  "concurrency": 2,
+  "evaluation": {"generate": {"count": 200, "nominal_nmac_fraction": 0.5, "seed": 7},
+                 "calibration_encounters": 40},
+  "executor": $1
+}
+JSON
+}
+write_config '{"kind": "slurm", "threads_per_task": 1, "slurm": {"time_limit": "00:10:00", "poll_seconds": 0.5}}' "${work}/slurm.json"
+write_config '{"kind": "local", "threads_per_task": 1, "local": {"processes": 2}}' "${work}/local.json"
+
+"${acas}" tune run --config "${work}/slurm.json" --study "${work}/s.db" > "${work}/s.log" 2>&1 ||
+  fail "the Slurm study failed: $(tail -3 "${work}/s.log")"
+"${acas}" tune run --config "${work}/local.json" --study "${work}/l.db" > "${work}/l.log" 2>&1 ||
+  fail "the local study failed"
+ls "${work}"/s.db.runs/trial-0001/slurm-*_0.out > /dev/null || fail "no Slurm output: the tasks did not run under Slurm"
+metrics_of() { sed -n '/"metrics"/,/^  }/p' "$1"; }
+for t in 1 2; do
+  for k in 0 1; do
+    rs=$(printf '%s/s.db.runs/trial-%04d/seed-%d/result.json' "${work}" "${t}" "${k}")
+    rl=$(printf '%s/l.db.runs/trial-%04d/seed-%d/result.json' "${work}" "${t}" "${k}")
+    [ -n "$(metrics_of "${rs}")" ] && [ "$(metrics_of "${rs}")" = "$(metrics_of "${rl}")" ] ||
+      fail "trial ${t} seed ${k}: other metrics on Slurm than locally"
+  done
+done
+echo "tune_slurm_test: 2 trials x 2 seeds as sbatch job arrays on a one-node cluster; same metrics as the local executor"

@@ -1,0 +1,37 @@
+# Flight core, track table and multi-threat rule (flight code; host and qemu-user). The blobs are
+# made in the test by the offline exporter, as in tests/unit/blob.
+add_library(acas_fc_inputs STATIC input_sender.cc)
+target_link_libraries(acas_fc_inputs PUBLIC acas_can acas_obs)
+acas_project_target(acas_fc_inputs)
+
+add_library(acas_fc_test_support STATIC fc_test_support.cc)
+target_link_libraries(acas_fc_test_support PUBLIC acas_fc acas_fc_inputs acas_export
+  acas_test_support GTest::gtest)
+acas_project_target(acas_fc_test_support)
+
+acas_add_test(flight_core_test
+  SOURCES track_table_test.cc multi_threat_test.cc flight_core_test.cc
+  LIBS acas_fc_test_support
+  LABELS runtime)
+
+# The real flight loop in-process over the Unix transport; the driver also serves the
+# no-allocation test and the cycle-time benchmark (tools/bench/fc_cycle_bench.cc).
+if(TARGET acas_flight_loop)
+  find_package(Threads REQUIRED)
+  add_library(acas_fc_loop_driver STATIC loop_driver.cc)
+  target_link_libraries(acas_fc_loop_driver PUBLIC acas_flight_loop acas_fc_inputs Threads::Threads)
+  acas_project_target(acas_fc_loop_driver)
+
+  acas_add_test(flight_loop_test
+    SOURCES flight_loop_test.cc
+    LIBS acas_fc_loop_driver acas_fc_test_support
+    LABELS runtime)
+endif()
+
+# The flight core against the offline evaluator's policy on the same encounters and blob.
+if(ACAS_BUILD_OFFLINE)
+  acas_add_test(flight_core_offline_test
+    SOURCES offline_equivalence_test.cc
+    LIBS acas_fc_test_support acas_eval acas_sim
+    LABELS runtime)
+endif()

@@ -1,0 +1,248 @@
+// The real flight loop in-process on a Unix socket pair: it answers every SYNC, heartbeats on its
+// timer whatever its state, recovers by itself once a missing or bad blob file is fixed, and
+// returns on a stop request, a cycle limit or a closed peer.
+#include "runtime/platform/linux/flight_loop.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "offline/export/signing_key.h"
+#include "runtime/core/blob/blob_loader.h"
+#include "tests/unit/fc/fc_test_support.h"
+#include "tests/unit/fc/loop_driver.h"
+
+namespace acas::fc {
+namespace {
+
+namespace fs = std::filesystem;
+using can::Mode;
+using can::StatusReason;
+using platform::LoopExit;
+
+class FlightLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "acas-fc-test-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+    model_ = testing::observation_network({16, 16}, 9);
+    blob_ = testing::make_blob(model_);
+    offline::write_key_files(blob_.key, dir_ / "signer");
+    blob_path_ = (dir_ / "policy.blob").string();
+    key_path_ = (dir_ / "signer.pub").string();
+    buffer_.resize(platform::kMaxBlobBytes);
+    arena_.resize(config::kArenaBytes);
+    core_ = std::make_unique<FlightCore>();
+    options_.blob_path = blob_path_.c_str();
+    options_.pubkey_path = key_path_.c_str();
+    options_.kernel = &testing::best_kernel();
+    options_.blob_buffer = buffer_;
+    options_.arena = arena_;
+    options_.log_fd = -1;
+    options_.cycle_period_ns = 20'000'000;  // 50 Hz: the tests run fast; the logic is the same
+    options_.blob_retry_cycles = 2;
+    options_.core.timing = TimingMode::kSync;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void write_blob(const std::vector<std::uint8_t>& bytes) const {
+    const std::string temp = blob_path_ + ".tmp";
+    std::ofstream(temp, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
+    fs::rename(temp, blob_path_);  // the loop never sees half a file
+  }
+  testing::Outputs answer() {
+    std::array<can::Frame, testing::kMaxAnswerFrames> frames{};
+    const std::size_t n = driver_.receive_answer(frames);
+    EXPECT_GT(n, 0U) << "no answer from the flight loop";
+    return testing::decode_outputs(std::span(frames).first(n));
+  }
+  // Heartbeats until the status shows `mode` (a bounded number of them).
+  testing::Outputs wait_for_mode(Mode mode, int max_heartbeats = 200) {
+    testing::Outputs out;
+    for (int i = 0; i < max_heartbeats; ++i) {
+      out = answer();
+      if (out.status.mode == mode || ::testing::Test::HasFailure()) {
+        break;
+      }
+    }
+    EXPECT_EQ(out.status.mode, mode);
+    return out;
+  }
+  void send_cycle_inputs(std::uint32_t k) {
+    ASSERT_TRUE(driver_.send(sender_.ownship(testing::cruising_ownship())));
+    const obs::IntruderTrack t =
+        testing::head_on_intruder(9000.0F - 300.0F * static_cast<float>(k));
+    for (const can::Frame& f : sender_.track(21, static_cast<std::uint8_t>(k % 16), t)) {
+      ASSERT_TRUE(driver_.send(f));
+    }
+  }
+
+  fs::path dir_;
+  offline::QuantizedModel model_;
+  testing::TestBlob blob_;
+  std::string blob_path_;
+  std::string key_path_;
+  std::vector<std::uint8_t> buffer_;
+  std::vector<std::byte> arena_;
+  std::unique_ptr<FlightCore> core_;
+  platform::FlightLoopOptions options_;
+  testing::InputSender sender_;
+  testing::LoopDriver driver_;
+};
+
+TEST_F(FlightLoopTest, SyncModeAnswersEverySyncWithTheAdvisoryAndTheStatus) {
+  write_blob(blob_.bytes);
+  options_.cycle_period_ns = platform::kFlightCyclePeriodNs;  // no idle heartbeat in between
+  ASSERT_TRUE(driver_.start(*core_, options_));
+  for (std::uint32_t k = 1; k <= 30; ++k) {
+    send_cycle_inputs(k);
+    ASSERT_TRUE(driver_.send(sender_.sync(k, k == 1)));
+    const testing::Outputs out = answer();
+    ASSERT_EQ(out.advisories.size(), 1U) << "cycle " << k;
+    EXPECT_EQ(out.advisories[0].cycle, k);
+    EXPECT_EQ(out.advisories[0].threat_id, 21);
+    EXPECT_EQ(out.qvalues.size(), advisory::kActionCount);
+    EXPECT_EQ(out.status_pages.size(), can::kStatusPageCount);
+    EXPECT_EQ(out.status.cycle, k);
+    EXPECT_EQ(out.status.mode, Mode::kArmed);
+    EXPECT_EQ(out.status.active_tracks, 1);
+  }
+  EXPECT_EQ(sender_.encode_failures(), 0U);
+  EXPECT_EQ(driver_.stop(), LoopExit::kPeerClosed);
+}
+
+TEST_F(FlightLoopTest, WithoutABlobFileItHeartbeatsAndRecoversWhenTheFileAppears) {
+  options_.core.timing = TimingMode::kRealtime;
+  ASSERT_TRUE(driver_.start(*core_, options_));
+  for (int i = 0; i < 3; ++i) {
+    const testing::Outputs out = answer();
+    EXPECT_TRUE(out.advisories.empty());
+    EXPECT_EQ(out.status_pages.size(), can::kStatusPageCount);
+    EXPECT_EQ(out.status.mode, Mode::kFault);
+    EXPECT_EQ(out.status.reason, StatusReason::kNoBlob);
+  }
+  write_blob(blob_.bytes);
+  // Armed, but no ownship state yet: DEGRADED, no advisory, heartbeat on.
+  const testing::Outputs out = wait_for_mode(Mode::kDegraded);
+  EXPECT_EQ(out.status.reason, StatusReason::kNoOwnship);
+  EXPECT_EQ(out.status.blob_status, blob::BlobStatus::kOk);
+  EXPECT_NE(out.status.blob_id, 0U);
+  EXPECT_EQ(driver_.stop(), LoopExit::kPeerClosed);
+}
+
+TEST_F(FlightLoopTest, ABadBlobFileIsAFaultUntilItIsReplaced) {
+  std::vector<std::uint8_t> flipped = blob_.bytes;
+  flipped[flipped.size() / 3] ^= 0x20U;
+  write_blob(flipped);
+  ASSERT_TRUE(driver_.start(*core_, options_));
+  testing::Outputs out = answer();  // sync mode, no SYNC: the idle heartbeat
+  EXPECT_EQ(out.status.mode, Mode::kFault);
+  EXPECT_EQ(out.status.reason, StatusReason::kBlobRejected);
+  EXPECT_NE(out.status.blob_status, blob::BlobStatus::kOk);
+  EXPECT_TRUE(out.advisories.empty());
+  write_blob(blob_.bytes);
+  out = wait_for_mode(Mode::kDegraded);
+  EXPECT_EQ(out.status.reason, StatusReason::kNoOwnship);
+  EXPECT_EQ(driver_.stop(), LoopExit::kPeerClosed);
+}
+
+TEST_F(FlightLoopTest, AMissingPublicKeyTrustsNoBlob) {
+  write_blob(blob_.bytes);
+  const std::string away = key_path_ + ".away";
+  fs::rename(key_path_, away);
+  ASSERT_TRUE(driver_.start(*core_, options_));
+  const testing::Outputs out = answer();
+  EXPECT_EQ(out.status.mode, Mode::kFault);
+  EXPECT_EQ(out.status.blob_status, blob::BlobStatus::kUntrustedKey);
+  fs::rename(away, key_path_);
+  EXPECT_EQ(wait_for_mode(Mode::kDegraded).status.reason, StatusReason::kNoOwnship);
+  EXPECT_EQ(driver_.stop(), LoopExit::kPeerClosed);
+}
+
+TEST_F(FlightLoopTest, RealTimeModeRunsACycleOnEveryTick) {
+  write_blob(blob_.bytes);
+  options_.core.timing = TimingMode::kRealtime;
+  ASSERT_TRUE(driver_.start(*core_, options_));
+  wait_for_mode(Mode::kDegraded);
+  std::uint32_t last_cycle = 0;
+  int advised = 0;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(driver_.send(sender_.ownship(testing::cruising_ownship())));
+    const testing::Outputs out = answer();
+    EXPECT_GT(out.status.cycle, last_cycle) << "realtime cycles count up";
+    last_cycle = out.status.cycle;
+    advised += out.advisories.empty() ? 0 : 1;
+    for (const can::AdvisoryMsg& a : out.advisories) {
+      EXPECT_EQ(a.cycle, out.status.cycle);
+    }
+  }
+  EXPECT_GT(advised, 0);
+  EXPECT_EQ(driver_.stop(), LoopExit::kPeerClosed);
+}
+
+TEST_F(FlightLoopTest, ReturnsOnAStopRequestAndAtTheCycleLimit) {
+  write_blob(blob_.bytes);
+  std::atomic<bool> stop{false};
+  options_.stop = &stop;
+  ASSERT_TRUE(driver_.start(*core_, options_));
+  answer();
+  stop = true;
+  EXPECT_EQ(driver_.join(), LoopExit::kStopRequested);
+
+  testing::LoopDriver limited;
+  options_.stop = nullptr;
+  options_.max_cycles = 3;
+  options_.core.timing = TimingMode::kRealtime;
+  ASSERT_TRUE(limited.start(*core_, options_));
+  std::array<can::Frame, testing::kMaxAnswerFrames> frames{};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(limited.receive_answer(frames), 0U);
+  }
+  EXPECT_EQ(limited.join(), LoopExit::kCycleLimit);
+  EXPECT_EQ(core_->status().cycle, 3U);
+}
+
+TEST_F(FlightLoopTest, RefusesIncompleteOptions) {
+  platform::FlightLoopOptions bad = options_;
+  bad.kernel = nullptr;
+  platform::UnixTransport a;
+  platform::UnixTransport b;
+  EXPECT_EQ(platform::run_flight_loop(a, *core_, bad), LoopExit::kBadOptions);
+  bad = options_;
+  bad.core.degraded_hold_cycles = 0;
+  EXPECT_EQ(platform::run_flight_loop(a, *core_, bad), LoopExit::kBadOptions);
+  bad = options_;
+  bad.blob_buffer = std::span(buffer_).subspan(1);  // not 8-byte aligned
+  EXPECT_EQ(platform::run_flight_loop(a, *core_, bad), LoopExit::kBadOptions);
+}
+
+TEST(FlightLoop, TheBlobBufferHoldsTheLargestBlob) {
+  blob::Header h;
+  h.num_layers = config::kMaxLayers;
+  h.dims.fill(config::kMaxWidth);
+  h.golden_count = config::kMaxGoldenVectors;
+  h.manifest_bytes = config::kMaxManifestBytes;
+  EXPECT_LE(blob::compute_layout(h).total_bytes, platform::kMaxBlobBytes);
+  EXPECT_GT(blob::compute_layout(h).total_bytes + 4096, platform::kMaxBlobBytes)
+      << "a bound, not a guess";
+}
+
+TEST(FlightLoop, FiltersAreExactlyTheFlightInputs) {
+  const auto filters = platform::flight_filters();
+  ASSERT_EQ(filters.size(), can::kFlightInputIds.size());
+  for (std::size_t i = 0; i < filters.size(); ++i) {
+    EXPECT_EQ(filters[i].id, can::kFlightInputIds[i]);
+    EXPECT_EQ(filters[i].mask, can::kMaxExtendedId);
+  }
+}
+
+}  // namespace
+}  // namespace acas::fc

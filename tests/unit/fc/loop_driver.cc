@@ -1,0 +1,80 @@
+#include "tests/unit/fc/loop_driver.h"
+
+#include <poll.h>
+
+#include "runtime/core/can/codec.h"
+
+namespace acas::fc::testing {
+
+LoopDriver::~LoopDriver() {
+  if (thread_.joinable()) {
+    stop();
+  }
+}
+
+bool LoopDriver::start(FlightCore& core, const platform::FlightLoopOptions& options) {
+  const platform::CanFilter everything{0, 0};
+  const auto filters = platform::flight_filters();
+  if (platform::UnixTransport::make_pair(bus_, {&everything, 1}, unit_, filters) !=
+      platform::TransportStatus::kOk) {
+    return false;
+  }
+  thread_ = std::thread(
+      [this, &core, &options] { exit_ = platform::run_flight_loop(unit_, core, options); });
+  return true;
+}
+
+bool LoopDriver::wait_for(short events, int timeout_ms) const {
+  pollfd p{bus_.fd(), events, 0};
+  return ::poll(&p, 1, timeout_ms) > 0;
+}
+
+bool LoopDriver::send(const can::Frame& frame, int timeout_ms) {
+  for (;;) {
+    const platform::TransportStatus status = bus_.send(frame);
+    if (status == platform::TransportStatus::kOk) {
+      return true;
+    }
+    if (status != platform::TransportStatus::kWouldBlock || !wait_for(POLLOUT, timeout_ms)) {
+      return false;
+    }
+  }
+}
+
+std::size_t LoopDriver::receive_answer(std::span<can::Frame> out, int timeout_ms) {
+  std::size_t n = 0;
+  while (n < out.size()) {
+    const platform::TransportStatus status = bus_.receive(out[n]);
+    if (status == platform::TransportStatus::kWouldBlock) {
+      if (!wait_for(POLLIN, timeout_ms)) {
+        return 0;
+      }
+      continue;
+    }
+    if (status != platform::TransportStatus::kOk) {
+      return 0;
+    }
+    const can::Frame& frame = out[n++];
+    can::StatusMsg page;
+    if (can::classify(frame.id) == can::MessageKind::kStatus &&
+        can::decode(frame, page) == can::CodecStatus::kOk &&
+        page.page == can::kStatusPageCount - 1) {
+      return n;
+    }
+  }
+  return n;
+}
+
+platform::LoopExit LoopDriver::stop() {
+  bus_.close();
+  return join();
+}
+
+platform::LoopExit LoopDriver::join() {
+  if (thread_.joinable()) {
+    thread_.join();
+  }
+  return exit_;
+}
+
+}  // namespace acas::fc::testing

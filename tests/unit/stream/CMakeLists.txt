@@ -1,0 +1,14 @@
+# The track streamer, the can-utils log format and its replay (offline/stream), and the
+# evaluator's open loop and advisory trace they are compared with.
+acas_add_test(stream_test
+  SOURCES candump_log_test.cc track_streamer_test.cc log_replay_test.cc open_loop_test.cc
+  LIBS acas_stream acas_rl
+  LABELS offline)
+# Against the real flight loop in a thread, with a signed blob: the advisories equal the offline
+# evaluator's (open-loop trace, closed-loop metrics).
+if(TARGET acas_flight_loop)
+  acas_add_test(stream_flight_loop_test
+    SOURCES flight_loop_stream_test.cc
+    LIBS acas_stream acas_flight_loop acas_rl acas_export
+    LABELS offline)
+endif()

@@ -1,0 +1,105 @@
+// The study config: defaults, the training config inline or by path, and one clear message for
+// bounds outside [-1, 0], inverted bounds, unknown keys and an initial design larger than the
+// study.
+#include "offline/tune/study_config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "offline/config/json_schema.h"
+
+namespace acas::offline::tune {
+namespace {
+
+using nlohmann::json;
+
+std::string error_of(const json& document) {
+  try {
+    study_config_from_json(document, "t.json", ".");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StudyConfigTest, DefaultsAreThePapersStudy) {
+  const StudyConfig c = study_config_from_json({{"training", json::object()}}, "t.json", ".");
+  EXPECT_EQ(c.space.names, (std::vector<std::string>{"alert", "reversal", "cease_alert"}));
+  EXPECT_EQ(c.seeds_per_trial, 3u);
+  EXPECT_EQ(c.executor.kind, ExecutorKind::kLocal);
+  EXPECT_EQ(c.proposer.pending, PendingStrategy::kKrigingBeliever);
+}
+
+TEST(StudyConfigTest, RoundTripsThroughItsResolvedJson) {
+  const json document = {{"training", {{"network", {{"hidden", {16, 16}}}}}},
+                         {"parameters", {{{"name", "alert"}, {"lower", -0.5}, {"upper", -0.1}}}},
+                         {"trials", 7},
+                         {"initial_design", 3},
+                         {"executor", {{"kind", "slurm"}, {"slurm", {{"partition", "gpu"}}}}}};
+  const StudyConfig c = study_config_from_json(document, "t.json", ".");
+  const StudyConfig again = study_config_from_json(to_json(c), "stored", ".");
+  EXPECT_EQ(to_json(again), to_json(c));
+  EXPECT_EQ(again.space.dimension(), 1);
+  EXPECT_EQ(again.executor.slurm.partition, "gpu");
+  EXPECT_EQ(again.training.hidden, (std::vector<std::uint16_t>{16, 16}));
+}
+
+TEST(StudyConfigTest, ReadsTheTrainingConfigFromAPathBesideIt) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "study_config_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "train.json") << R"({"seed": 9, "network": {"hidden": [8]}})";
+  const StudyConfig c = study_config_from_json({{"training", "train.json"}}, "t.json", dir);
+  EXPECT_EQ(c.training.seed, 9u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(StudyConfigTest, RunsGetTheirCostsAndSeeds) {
+  StudyConfig c = study_config_from_json({{"training", {{"seed", 100}}}}, "t.json", ".");
+  Eigen::VectorXd p(3);
+  p << -0.1, -0.2, -0.3;
+  const TrainConfig t = run_training_config(c, p, 2);
+  EXPECT_EQ(t.seed, 102u);
+  EXPECT_DOUBLE_EQ(t.reward.alert, -0.1);
+  EXPECT_DOUBLE_EQ(t.reward.reversal, -0.2);
+  EXPECT_DOUBLE_EQ(t.reward.cease_alert, -0.3);
+}
+
+TEST(StudyConfigTest, PresetsLoad) {
+  const std::filesystem::path dir = ACAS_CONFIGS_DIR;
+  const StudyConfig small = study_config_from_json(
+      load_json_config(dir / "tune-small.json", study_config_schema()), "tune-small.json", dir);
+  EXPECT_EQ(small.training.hidden, (std::vector<std::uint16_t>{64, 64, 64}));
+  const StudyConfig paper = study_config_from_json(
+      load_json_config(dir / "tune-paper.json", study_config_schema()), "tune-paper.json", dir);
+  EXPECT_EQ(paper.training.hidden.size(), 7u);
+  EXPECT_EQ(paper.executor.kind, ExecutorKind::kSlurm);
+  EXPECT_EQ(paper.evaluation.count, 50000u);
+}
+
+TEST(StudyConfigTest, BadConfigsAreOneClearMessage) {
+  EXPECT_NE(error_of({{"training", json::object()},
+                      {"parameters", {{{"name", "alert"}, {"lower", -1.5}}}}})
+                .find("/parameters/0/lower"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"training", json::object()},
+                      {"parameters", {{{"name", "alert"}, {"lower", -0.2}, {"upper", -0.4}}}}})
+                .find("must be greater than lower"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"training", json::object()},
+                      {"parameters", {{{"name", "alert"}}, {{"name", "alert"}}}}})
+                .find("/parameters"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"training", json::object()}, {"concurency", 2}}).find("concurency"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"training", json::object()}, {"trials", 4}, {"initial_design", 5}})
+                .find("/initial_design"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"trials", 4}}).find("training"), std::string::npos);
+  EXPECT_NE(error_of({{"training", {{"dqn", {{"learning_rate", 5}}}}}}).find("learning_rate"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace acas::offline::tune
