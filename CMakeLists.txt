@@ -18,6 +18,7 @@ else()
   set(ACAS_OFFLINE_NATIVE_DEFAULT ON)
 endif()
 option(ACAS_OFFLINE_NATIVE "Build offline code and tools with -march=native" ${ACAS_OFFLINE_NATIVE_DEFAULT})
+option(ACAS_UNITY_BUILD "Compile offline, tool and test sources in batches (faster full builds)" ON)
 option(ACAS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

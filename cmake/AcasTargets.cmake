@@ -22,6 +22,12 @@ endfunction()
 # different instruction sets (the linker would keep either one).
 function(acas_project_target target)
   acas_common_flags(${target})
+  # Offline sources share heavy headers (Eigen, nlohmann::json, CLI11): compiled in batches, each
+  # batch parses and instantiates them once. Flight code never gets this: its kernel files enable
+  # wide instruction sets with pragmas that must not reach a neighbouring file.
+  if(ACAS_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   if(ACAS_OFFLINE_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
     # GCC 12 flags the deliberately undefined registers of its own AVX-512 intrinsics headers

@@ -15,10 +15,10 @@ constexpr Rgb kNmac = rgb_hex(0xB22222);
 constexpr double kFtPerNm = 6076.12;
 
 // Cell geometry, px: a title line, the square top-down view, the altitude strip.
-constexpr double kCellW = 280.0, kMargin = 14.0, kTitleH = 20.0, kAltH = 90.0, kGap = 10.0,
-                 kBottom = 16.0;
+constexpr double kCellW = 280.0, kMargin = 14.0, kTitleH = 20.0, kAltH = 90.0, kViewAltGap = 10.0,
+                 kCellFoot = 16.0;
 constexpr double kView = kCellW - 2.0 * kMargin;
-constexpr double kCellH = kTitleH + kView + kGap + kAltH + kBottom;
+constexpr double kCellH = kTitleH + kView + kViewAltGap + kAltH + kCellFoot;
 constexpr double kHeaderH = 58.0;
 
 struct Tracks {
@@ -186,7 +186,7 @@ EncounterPlotResult render_encounter_plot(const std::vector<Encounter>& encounte
       result.first_cell_top_down = top;
     }
     draw_top_down(c, top, t);
-    draw_altitude(c, {x0 + kMargin, y0 + kTitleH + kView + kGap, kView, kAltH}, t);
+    draw_altitude(c, {x0 + kMargin, y0 + kTitleH + kView + kViewAltGap, kView, kAltH}, t);
   }
   c.save();
   return result;

@@ -2,10 +2,10 @@
 
 #include <stdexcept>
 
+#include "offline/common/digest.h"
 #include "offline/config/json_schema.h"
 #include "offline/rl/train_schema.h"
 #include "offline/sim/config_json.h"
-#include "runtime/core/blob/signature.h"
 
 namespace acas::offline {
 
@@ -144,19 +144,7 @@ json to_json(const TrainConfig& c) {
 }
 
 std::string config_hash(const TrainConfig& config) {
-  if (!blob::crypto_init()) {
-    throw std::runtime_error("libsodium failed to initialise");
-  }
-  const std::string text = to_json(config).dump();
-  const blob::Digest digest =
-      blob::sha256({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
-  static const char* digits = "0123456789abcdef";
-  std::string hex;
-  for (const std::uint8_t b : digest) {
-    hex += digits[b >> 4];
-    hex += digits[b & 15];
-  }
-  return hex;
+  return sha256_hex(to_json(config).dump());
 }
 
 }  // namespace acas::offline

@@ -8,6 +8,7 @@
 
 #include "offline/common/atomic_file.h"
 #include "offline/common/counter_rng.h"
+#include "offline/common/digest.h"
 #include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "offline/sim/uniform_generator.h"
@@ -15,7 +16,6 @@
 #include "offline/tune/latin_hypercube.h"
 #include "offline/tune/overrides.h"
 #include "offline/tune/study_task.h"
-#include "runtime/core/blob/signature.h"
 
 namespace acas::offline::tune {
 
@@ -34,10 +34,6 @@ std::vector<std::uint64_t> run_seeds(const StudyConfig& c) {
     seeds.push_back(c.training.seed + k);
   }
   return seeds;
-}
-
-json vector_json(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
 }
 
 bool is_optimizer_trial(const TrialRecord& t) {
@@ -256,19 +252,7 @@ class Driver {
 }  // namespace
 
 std::string study_config_hash(const StudyConfig& config) {
-  if (!blob::crypto_init()) {
-    throw std::runtime_error("libsodium failed to initialise");
-  }
-  const std::string text = to_json(config).dump();
-  const blob::Digest digest =
-      blob::sha256({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
-  static const char* digits = "0123456789abcdef";
-  std::string hex;
-  for (const std::uint8_t b : digest) {
-    hex += digits[b >> 4];
-    hex += digits[b & 15];
-  }
-  return hex;
+  return sha256_hex(to_json(config).dump());
 }
 
 StudyConfig load_study_config(const StudyStore& store) {

@@ -1,7 +1,5 @@
 #include "offline/tune/study_store.h"
 
-#include <chrono>
-#include <ctime>
 #include <stdexcept>
 #include <utility>
 
@@ -126,10 +124,6 @@ sqlite3* open_db(const std::filesystem::path& path, int flags) {
   return db;
 }
 
-json vector_json(const Eigen::VectorXd& v) {
-  return std::vector<double>(v.data(), v.data() + v.size());
-}
-
 Eigen::VectorXd vector_from_json(const std::string& text) {
   const std::vector<double> values = json::parse(text).get<std::vector<double>>();
   return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
@@ -183,13 +177,8 @@ RunStatus run_status_from_string(const std::string& name) {
   return from_name<RunStatus>(name, kStatuses, "status");
 }
 
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
+json vector_json(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
 }
 
 // BEGIN IMMEDIATE takes the write lock at once, so two writers queue rather than deadlock; the

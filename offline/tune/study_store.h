@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "offline/common/utc_time.h"
+
 namespace acas::offline::tune {
 
 // PRAGMA user_version of a study file this toolchain writes and reads.
@@ -110,7 +112,7 @@ class StudyStore {
   sqlite3* db_ = nullptr;
 };
 
-// Now, ISO 8601 UTC.
-std::string utc_now();
+// A parameter vector as the study file and reports store it: a JSON array of numbers.
+nlohmann::json vector_json(const Eigen::VectorXd& v);
 
 }  // namespace acas::offline::tune

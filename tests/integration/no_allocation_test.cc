@@ -230,10 +230,10 @@ TEST(NoAllocation, PaperShapeAfterArming) {
 
 // The platform's side of a cycle: wait, receive, time, send, over the Unix transport.
 TEST(NoAllocation, TwentyThousandPlatformCycles) {
-  const platform::CanFilter everything{0, 0};
   platform::UnixTransport bus;
   platform::UnixTransport unit;
-  ASSERT_EQ(platform::UnixTransport::make_pair(bus, {&everything, 1}, unit, {&everything, 1}),
+  ASSERT_EQ(platform::UnixTransport::make_pair(bus, {&platform::kAnyFrame, 1}, unit,
+                                               {&platform::kAnyFrame, 1}),
             platform::TransportStatus::kOk);
   platform::EventLoop loop;
   ASSERT_EQ(loop.open(), platform::EventStatus::kOk);

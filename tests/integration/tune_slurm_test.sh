@@ -13,9 +13,17 @@ done
 work=$(mktemp -d /tmp/tune_slurm_test.XXXXXX)
 chmod 755 "${work}"
 pids=()
+# The daemons are not our children, so wait for them by polling: slurmctld saves its state on
+# SIGTERM, and removing the directory under it would race that save. The test's own exit status
+# is kept; a leftover temporary directory is reported, not failed on.
 cleanup() {
+  local status=$?
   for pid in "${pids[@]}"; do kill "${pid}" 2>/dev/null || true; done
-  rm -rf "${work}"
+  for pid in "${pids[@]}"; do
+    for _ in $(seq 1 100); do kill -0 "${pid}" 2>/dev/null || break; sleep 0.1; done
+  done
+  rm -rf "${work}" 2>/dev/null || echo "tune_slurm_test: could not remove ${work}" >&2
+  exit "${status}"
 }
 trap cleanup EXIT
 fail() {

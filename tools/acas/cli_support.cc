@@ -1,11 +1,8 @@
 #include "tools/acas/cli_support.h"
 
-#include <chrono>
 #include <cstdlib>
-#include <ctime>
 #include <iomanip>
 #include <iostream>
-#include <sstream>
 #include <stdexcept>
 
 #include "offline/common/atomic_file.h"
@@ -91,25 +88,6 @@ ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
     throw std::runtime_error(blob_path + ": rejected: " + reason);
   }
   return armed;
-}
-
-std::string hex(std::span<const std::uint8_t> bytes) {
-  static const char* digits = "0123456789abcdef";
-  std::string out;
-  for (const std::uint8_t b : bytes) {
-    out += digits[b >> 4];
-    out += digits[b & 15];
-  }
-  return out;
-}
-
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  std::ostringstream out;
-  out << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
-  return out.str();
 }
 
 nlohmann::json provenance(const nlohmann::json& source) {

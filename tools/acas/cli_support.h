@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "offline/common/digest.h"
+#include "offline/common/utc_time.h"
 #include "offline/eval/evaluate.h"
 #include "offline/export/exporter.h"
 #include "offline/model/float_mlp.h"
@@ -48,7 +50,7 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
                                           const offline::FlyOptions& options,
                                           std::size_t calibration_encounters);
 
-std::string hex(std::span<const std::uint8_t> bytes);
+using offline::hex;
 
 // The manifest fields every blob the CLI writes carries: creation time, toolchain version and
 // commit, and `source` (what it was made from).
@@ -58,7 +60,6 @@ nlohmann::json provenance(const nlohmann::json& source);
 void print_export_report(const std::string& path, const offline::ExportResult& result,
                          const offline::Calibration& calibration, const offline::SigningKey& key);
 
-// Now, as ISO 8601 UTC ("2026-12-13T14:05:00Z"), for manifests and file metadata.
-std::string utc_now();
+using offline::utc_now;
 
 }  // namespace acas::cli

@@ -15,7 +15,6 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -29,9 +28,11 @@
 #include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "runtime/core/mlp/dispatch.h"
+#include "tools/bench/bench_flags.h"
 
 namespace {
 
+using acas::bench::take_flag;
 using acas::offline::Encounter;
 using acas::offline::EncounterOutcome;
 using acas::offline::FlyOptions;
@@ -63,22 +64,6 @@ void bm_fly(benchmark::State& state, const std::vector<Encounter>* encounters,
       benchmark::Counter(decisions, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["p_alert"] = alerts / n;
   state.counters["p_nmac"] = nmacs / n;
-}
-
-// Takes --name=value out of argv (so that benchmark::Initialize does not see it).
-std::string take_flag(int& argc, char** argv, const char* name, const std::string& fallback) {
-  const std::string prefix = std::string("--") + name + "=";
-  std::string value = fallback;
-  int out = 1;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strncmp(argv[i], prefix.c_str(), prefix.size()) == 0) {
-      value = argv[i] + prefix.size();
-    } else {
-      argv[out++] = argv[i];
-    }
-  }
-  argc = out;
-  return value;
 }
 
 }  // namespace

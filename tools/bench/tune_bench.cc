@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <deque>
 #include <functional>
 #include <iostream>
@@ -28,9 +27,11 @@
 #include "offline/common/parallel.h"
 #include "offline/tune/latin_hypercube.h"
 #include "offline/tune/proposer.h"
+#include "tools/bench/bench_flags.h"
 
 namespace {
 
+using acas::bench::take_flag;
 using acas::offline::CounterRng;
 using namespace acas::offline::tune;
 
@@ -185,21 +186,6 @@ double quantile(std::vector<double> v, double q) {
   const auto lo = static_cast<std::size_t>(std::floor(at));
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
-std::string take_flag(int& argc, char** argv, const char* name, const std::string& fallback) {
-  const std::string prefix = std::string("--") + name + "=";
-  std::string value = fallback;
-  int out = 1;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strncmp(argv[i], prefix.c_str(), prefix.size()) == 0) {
-      value = argv[i] + prefix.size();
-    } else {
-      argv[out++] = argv[i];
-    }
-  }
-  argc = out;
-  return value;
 }
 
 }  // namespace

@@ -88,6 +88,10 @@ struct CanFilter {
   std::uint32_t mask = can::kMaxExtendedId;  // exactly this identifier
 };
 
+// Mask 0 matches every identifier: for the far side of a link (test peers, bus monitors) that
+// must see all traffic, never for the flight binary, which takes only what it consumes.
+inline constexpr CanFilter kAnyFrame{0, 0};
+
 struct TransportCounters {
   std::uint32_t received = 0;  // data frames passed to the caller
   std::uint32_t sent = 0;

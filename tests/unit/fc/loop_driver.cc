@@ -13,9 +13,8 @@ LoopDriver::~LoopDriver() {
 }
 
 bool LoopDriver::start(FlightCore& core, const platform::FlightLoopOptions& options) {
-  const platform::CanFilter everything{0, 0};
   const auto filters = platform::flight_filters();
-  if (platform::UnixTransport::make_pair(bus_, {&everything, 1}, unit_, filters) !=
+  if (platform::UnixTransport::make_pair(bus_, {&platform::kAnyFrame, 1}, unit_, filters) !=
       platform::TransportStatus::kOk) {
     return false;
   }

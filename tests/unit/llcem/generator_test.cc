@@ -11,14 +11,12 @@
 #include <numbers>
 
 #include "offline/sim/closed_loop.h"
+#include "tests/unit/llcem/cor_v1_model.h"
 
 namespace acas::offline::llcem {
 namespace {
 
-const Model& cor_v1() {
-  static const Model model = load_model(ACAS_LLCEM_TEST_MODEL);
-  return model;
-}
+using test_data::cor_v1;
 
 double wrap_deg(double a) {
   return std::remainder(a, 360.0);

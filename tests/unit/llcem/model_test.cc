@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/unit/llcem/cor_v1_model.h"
+
 namespace acas::offline::llcem {
 namespace {
 
@@ -20,10 +22,7 @@ std::string model_text() {
   return s.str();
 }
 
-const Model& cor_v1() {
-  static const Model model = load_model(ACAS_LLCEM_TEST_MODEL);
-  return model;
-}
+using test_data::cor_v1;
 
 // The marginal counts of variable v computed from the table of variable `table` (v itself or a
 // child of v), summing over everything else.

@@ -8,13 +8,12 @@
 #include <cmath>
 #include <numeric>
 
+#include "tests/unit/llcem/cor_v1_model.h"
+
 namespace acas::offline::llcem {
 namespace {
 
-const Model& cor_v1() {
-  static const Model model = load_model(ACAS_LLCEM_TEST_MODEL);
-  return model;
-}
+using test_data::cor_v1;
 
 // The model's own marginal of initial variable v: its table summed over the parent columns.
 std::vector<double> count_marginal(const Network& net, std::uint32_t v) {

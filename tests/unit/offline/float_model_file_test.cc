@@ -34,7 +34,10 @@ class FloatModelFile : public ::testing::Test {
     InputNormalization norm{
         Eigen::VectorXf::LinSpaced(5, -3, 1), Eigen::VectorXf::LinSpaced(5, 2, 9),
         Eigen::VectorXf::LinSpaced(5, 0.1F, 0.5F), Eigen::VectorXf::LinSpaced(5, 1.5F, 7)};
-    OutputAffine affine{Eigen::Vector3f(373.94992F, 2, 0.5F), Eigen::Vector3f(7.5188840F, -1, 0)};
+    // Built dynamic-size: copying a Vector3f into a VectorXf trips a GCC 12 -Warray-bounds false
+    // positive inside Eigen's AVX-512 packet loop.
+    OutputAffine affine{(Eigen::VectorXf(3) << 373.94992F, 2, 0.5F).finished(),
+                        (Eigen::VectorXf(3) << 7.5188840F, -1, 0).finished()};
     auto layers = m.layers();
     for (auto& l : layers)
       l.bias.setRandom();

@@ -13,8 +13,6 @@
 namespace acas::platform {
 namespace {
 
-constexpr CanFilter kEverything{0, 0};
-
 // Waits (bounded) until something is ready.
 ReadyEvents wait_for_something(EventLoop& loop) {
   ReadyEvents ready;
@@ -63,8 +61,7 @@ TEST(EventLoop, SeesTheTransportAndAPeerThatCloses) {
   ASSERT_EQ(loop.open(), EventStatus::kOk);
   UnixTransport a;
   UnixTransport b;
-  ASSERT_EQ(UnixTransport::make_pair(a, {&kEverything, 1}, b, {&kEverything, 1}),
-            TransportStatus::kOk);
+  ASSERT_EQ(UnixTransport::make_pair(a, {&kAnyFrame, 1}, b, {&kAnyFrame, 1}), TransportStatus::kOk);
   ASSERT_EQ(loop.watch(EventSource::kTransport, b.fd()), EventStatus::kOk);
   ReadyEvents ready;
   EXPECT_EQ(loop.wait(0, ready), EventStatus::kTimedOut);
@@ -92,8 +89,8 @@ TEST(EventLoop, FollowsATransportToItsNewDescriptor) {
   UnixTransport b1;
   UnixTransport a2;
   UnixTransport b2;
-  ASSERT_EQ(UnixTransport::make_pair(a1, {}, b1, {&kEverything, 1}), TransportStatus::kOk);
-  ASSERT_EQ(UnixTransport::make_pair(a2, {}, b2, {&kEverything, 1}), TransportStatus::kOk);
+  ASSERT_EQ(UnixTransport::make_pair(a1, {}, b1, {&kAnyFrame, 1}), TransportStatus::kOk);
+  ASSERT_EQ(UnixTransport::make_pair(a2, {}, b2, {&kAnyFrame, 1}), TransportStatus::kOk);
   ASSERT_EQ(loop.watch(EventSource::kTransport, b1.fd()), EventStatus::kOk);
   ASSERT_EQ(loop.watch(EventSource::kTransport, b2.fd()), EventStatus::kOk);
   const can::Frame frame;

@@ -145,8 +145,7 @@ class OnCanInterface : public ::testing::Test {
     if (iface_ == nullptr) {
       GTEST_SKIP() << "set ACAS_TEST_CAN_IFACE to an up CAN interface (tools/vcan-up.sh)";
     }
-    const CanFilter everything{0, 0};
-    ASSERT_EQ(sender_.open(iface_, {&everything, 1}), TransportStatus::kOk)
+    ASSERT_EQ(sender_.open(iface_, {&kAnyFrame, 1}), TransportStatus::kOk)
         << sender_.os_error().call << ": " << sender_.os_error().text();
     ASSERT_EQ(receiver_.open(iface_, {&kTrack, 1}), TransportStatus::kOk);
   }

@@ -17,12 +17,10 @@
 namespace acas::platform {
 namespace {
 
-constexpr CanFilter kEverything{0, 0};
-
 class UnixPair : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_EQ(UnixTransport::make_pair(a_, {&kEverything, 1}, b_, {&kEverything, 1}),
+    ASSERT_EQ(UnixTransport::make_pair(a_, {&kAnyFrame, 1}, b_, {&kAnyFrame, 1}),
               TransportStatus::kOk);
   }
 
@@ -223,7 +221,7 @@ TEST(UnixTransport, ReceiveFiltersWorkAsTheKernelsDo) {
   const std::array<CanFilter, 2> filters = {CanFilter{0x18FF0001}, CanFilter{0x200, 0x1FFFFFF0}};
   UnixTransport a;
   UnixTransport b;
-  ASSERT_EQ(UnixTransport::make_pair(a, {&kEverything, 1}, b, filters), TransportStatus::kOk);
+  ASSERT_EQ(UnixTransport::make_pair(a, {&kAnyFrame, 1}, b, filters), TransportStatus::kOk);
   const std::array<std::uint32_t, 5> ids = {0x18FF0001, 0x18FF0002, 0x200, 0x20F, 0x210};
   const std::array<bool, 5> wanted = {true, false, true, true, false};
   for (std::size_t i = 0; i < ids.size(); ++i) {
@@ -239,7 +237,7 @@ TEST(UnixTransport, ReceiveFiltersWorkAsTheKernelsDo) {
 TEST(UnixTransport, NoFiltersReceivesNoDataFrames) {
   UnixTransport a;
   UnixTransport b;
-  ASSERT_EQ(UnixTransport::make_pair(a, {&kEverything, 1}, b, {}), TransportStatus::kOk);
+  ASSERT_EQ(UnixTransport::make_pair(a, {&kAnyFrame, 1}, b, {}), TransportStatus::kOk);
   ASSERT_EQ(a.send(make_frame(7, 1)), TransportStatus::kOk);
   can::Frame got;
   EXPECT_EQ(b.receive(got), TransportStatus::kDropped);
@@ -256,7 +254,7 @@ TEST(UnixTransport, InvalidFiltersAndFramesAreRefused) {
   EXPECT_EQ(UnixTransport::make_pair(a, {&wide, 1}, b, {}), TransportStatus::kBadArgument);
   EXPECT_EQ(UnixTransport::make_pair(a, {}, a, {}), TransportStatus::kBadArgument);
 
-  ASSERT_EQ(UnixTransport::make_pair(a, {}, b, {&kEverything, 1}), TransportStatus::kOk);
+  ASSERT_EQ(UnixTransport::make_pair(a, {}, b, {&kAnyFrame, 1}), TransportStatus::kOk);
   EXPECT_EQ(a.send(make_frame(can::kMaxExtendedId + 1, 1)), TransportStatus::kBadFrame);
   can::Frame long_frame = make_frame(1, 8);
   long_frame.dlc = 9;
@@ -279,8 +277,8 @@ TEST(UnixTransport, AdoptTakesOnlySeqpacketSocketsAndOwnsWhatItRefuses) {
   ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, packets.data()), 0);
   UnixTransport left;
   UnixTransport right;
-  ASSERT_EQ(left.adopt(packets[0], {&kEverything, 1}), TransportStatus::kOk);
-  ASSERT_EQ(right.adopt(packets[1], {&kEverything, 1}), TransportStatus::kOk);
+  ASSERT_EQ(left.adopt(packets[0], {&kAnyFrame, 1}), TransportStatus::kOk);
+  ASSERT_EQ(right.adopt(packets[1], {&kAnyFrame, 1}), TransportStatus::kOk);
   EXPECT_NE(fcntl(left.fd(), F_GETFL) & O_NONBLOCK, 0);
   can::Frame got;
   EXPECT_EQ(right.receive(got), TransportStatus::kWouldBlock);  // non-blocking now

@@ -10,13 +10,11 @@
 namespace acas::offline {
 namespace {
 
-constexpr platform::CanFilter kEverything{0, 0};
-
 class LogReplay : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_EQ(platform::UnixTransport::make_pair(player_, {&kEverything, 1}, listener_,
-                                                 {&kEverything, 1}),
+    ASSERT_EQ(platform::UnixTransport::make_pair(player_, {&platform::kAnyFrame, 1}, listener_,
+                                                 {&platform::kAnyFrame, 1}),
               platform::TransportStatus::kOk);
   }
 
