@@ -25,9 +25,6 @@ using platform::TransportStatus;
 constexpr std::size_t kMaxFramesPerWake = 256;
 // While the link is lost the streamer looks again this often.
 constexpr std::chrono::milliseconds kReopenInterval{100};
-// A source silent this long (over two heartbeats) restarts its rolling counter check, as
-// counter_check.h asks after a source fell silent.
-constexpr std::chrono::milliseconds kSourceSilence{2500};
 
 // The flight computer's outputs the streamer reads, one rolling counter per identifier.
 enum Source : std::uint8_t { kAdvisorySource, kStatusSource, kQValuesSource, kSourceCount };
@@ -73,6 +70,7 @@ class Streamer {
     }
     report_.mode = options.mode;
     report_.closed_loop = options.closed_loop;
+    report_.stop_intruder_after = options.stop_intruder_after;
     report_.outcomes.resize(encounters.size());
     report_.completed.assign(encounters.size(), false);
     report_.traces.resize(encounters.size());
@@ -85,14 +83,10 @@ class Streamer {
                                loop_.os_error().call + ": " + loop_.os_error().text());
     }
     watch_transport();
-    if (options_.mode == StreamMode::kRealtime) {
-      const platform::TimerStatus started = timer_.start(options_.period_ns);
-      if (started != platform::TimerStatus::kOk) {
-        throw std::runtime_error(std::string("stream: cycle timer: ") + to_string(started));
-      }
-      check(loop_.watch(platform::EventSource::kTimer, timer_.fd()));
-    }
     wait_for_startup();
+    if (options_.mode == StreamMode::kRealtime) {
+      start_timer_between_cycles();
+    }
     std::size_t abandoned_in_a_row = 0;
     for (std::size_t i = 0; i < encounters_.size() && !report_.stopped; ++i) {
       if (fly(i)) {
@@ -186,7 +180,9 @@ class Streamer {
             milliseconds(options_.timeout) + link_note();
       return false;
     }
-    pump(Clock::now() + options_.timeout, [this] { return cycle_.all_q(); });
+    if (expects_q()) {
+      pump(Clock::now() + options_.timeout, [this] { return cycle_.all_q(); });
+    }
     count_missing_q();
     cycle_.open = false;
     return true;
@@ -206,8 +202,12 @@ class Streamer {
     return true;
   }
 
+  // An advisory that no track drove (ThreatId 255: COC with no usable track) comes without
+  // QVALUES (runtime/core/fc), so none is awaited for it.
+  bool expects_q() const { return cycle_.advisory && cycle_.advisory->threat_id != can::kNoThreat; }
+
   void count_missing_q() {
-    if (!cycle_.all_q()) {
+    if (expects_q() && !cycle_.all_q()) {
       ++report_.cycles_without_qvalues;
     }
   }
@@ -222,12 +222,22 @@ class Streamer {
 
   bool send_inputs(const EncounterRun& run, Clock::time_point deadline, std::string& why) {
     const obs::OwnshipState own = run.ownship_bus();
-    const obs::IntruderTrack track = run.intruder_bus();
     can::OwnshipStateMsg ownship;
     ownship.nav_valid = true;
     ownship.vel_north = own.vel_north;
     ownship.vel_east = own.vel_east;
     ownship.vel_up = own.vel_up;
+    if (!send(ownship, kOwnshipSent, run, deadline, why)) {
+      return false;
+    }
+    const bool track_lost =
+        options_.stop_intruder_after && run.state().time_s >= *options_.stop_intruder_after;
+    return track_lost || send_track_update(run, deadline, why);
+  }
+
+  // The intruder's update: its three parts with one Sequence, +1 per update sent.
+  bool send_track_update(const EncounterRun& run, Clock::time_point deadline, std::string& why) {
+    const obs::IntruderTrack track = run.intruder_bus();
     can::IntruderHposMsg hpos;
     hpos.sequence = sequence_;
     hpos.track_id = options_.track_id;
@@ -244,8 +254,7 @@ class Streamer {
     vert.rel_up = track.rel_up;
     vert.vel_up = track.vel_up;
     sequence_ = static_cast<std::uint8_t>((sequence_ + 1U) % can::kSequenceModulo);
-    return send(ownship, kOwnshipSent, run, deadline, why) &&
-           send(hpos, kHposSent, run, deadline, why) && send(hvel, kHvelSent, run, deadline, why) &&
+    return send(hpos, kHposSent, run, deadline, why) && send(hvel, kHvelSent, run, deadline, why) &&
            send(vert, kVertSent, run, deadline, why);
   }
 
@@ -426,6 +435,7 @@ class Streamer {
     ++report_.received.status_pages;
     report_.last_status = status_.report;
     if (status_.page == 0) {
+      last_page0_ = Clock::now();
       mode_ = status_.report.mode;
       reason_ = status_.report.reason;
     }
@@ -433,6 +443,23 @@ class Streamer {
 
   void reject(can::FrameCounter counter) {
     ++report_.received.rejected[static_cast<std::size_t>(counter)];
+  }
+
+  // Real time: the streamer's cycles start half a period after the flight computer's last
+  // STATUS page 0 (sent as its cycle closes), so that each cycle's inputs arrive mid-way between
+  // two of its cycles and the advisory computed on them comes well before the streamer's next
+  // tick. Started at any other moment, a cycle sent just after the flight computer's would be
+  // answered only after that tick, or from the previous cycle's inputs.
+  void start_timer_between_cycles() {
+    if (last_page0_) {
+      const auto half = std::chrono::nanoseconds(options_.period_ns / 2);
+      pump(*last_page0_ + half, [] { return false; });
+    }
+    const platform::TimerStatus started = timer_.start(options_.period_ns);
+    if (started != platform::TimerStatus::kOk) {
+      throw std::runtime_error(std::string("stream: cycle timer: ") + to_string(started));
+    }
+    check(loop_.watch(platform::EventSource::kTimer, timer_.fd()));
   }
 
   // Before the first cycle: a STATUS whose mode is past INIT, or the startup timeout.
@@ -521,6 +548,7 @@ class Streamer {
   std::array<Clock::time_point, kSourceCount> last_heard_{};
   can::StatusMsg status_;
   std::optional<can::Mode> mode_;
+  std::optional<Clock::time_point> last_page0_;
   can::StatusReason reason_ = can::StatusReason::kNone;
 };
 
@@ -643,6 +671,9 @@ nlohmann::json to_json(const std::vector<Encounter>& encounters, const StreamRep
   }
   return {{"mode", to_string(report.mode)},
           {"loop", report.closed_loop ? "closed" : "open"},
+          {"stop_intruder_after", report.stop_intruder_after
+                                      ? nlohmann::json(*report.stop_intruder_after)
+                                      : nlohmann::json(nullptr)},
           {"encounters", encounters.size()},
           {"completed", report.completed_count()},
           {"complete", report.complete()},

@@ -35,6 +35,10 @@
 
 namespace acas::offline {
 
+// A source silent this long (over two heartbeats) restarts its rolling counter check, as
+// counter_check.h asks after a source fell silent (the streamer; `acas decode` on a log).
+inline constexpr std::chrono::milliseconds kSourceSilence{2500};
+
 enum class StreamMode : std::uint8_t { kSync, kRealtime };
 const char* to_string(StreamMode mode);                       // "sync", "realtime"
 StreamMode stream_mode_from_string(const std::string& name);  // throws std::invalid_argument
@@ -77,6 +81,12 @@ struct StreamOptions {
   // Real time: the cycle period (1 s in flight; shorter in tests).
   std::uint64_t period_ns = platform::kFlightCyclePeriodNs;
   std::uint8_t track_id = 0;  // 0 .. can::kMaxTrackId
+  // Fault drill (`acas stream --stop-intruder-after N`): only the first N cycles of each encounter
+  // carry the intruder's track update; from t = N s on the cycle sends the ownship state (and
+  // SYNC) alone, as a tracker that lost the intruder. The flight computer coasts the track, drops
+  // it and says so in STATUS (DEGRADED, track dropped); the encounter is flown on with what it
+  // advises. Empty: the track is sent every cycle.
+  std::optional<std::uint32_t> stop_intruder_after;
   // After this many encounters in a row were abandoned the run stops (a flight computer in
   // FAULT would otherwise cost one timeout per encounter); 0: never.
   std::size_t max_abandoned_in_a_row = 3;
@@ -101,6 +111,7 @@ struct ReceiveCounts {
 struct StreamReport {
   StreamMode mode = StreamMode::kSync;
   bool closed_loop = false;
+  std::optional<std::uint32_t> stop_intruder_after;  // the fault drill, if one was flown
   std::vector<EncounterOutcome> outcomes;  // one per encounter; meaningful where completed
   std::vector<bool> completed;             // flown to its end with every advisory received
   std::vector<ActionTrace> traces;         // the advisories received, per encounter

@@ -21,6 +21,14 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(train_cli_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
 endif()
 
+# The x86 golden results of the end-to-end fixture (tests/data/e2e), which the emulator tests of
+# the cross build compare the flight computer's advisories with, are this build's evaluator's.
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME e2e_golden_current
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e_golden_test.sh $<TARGET_FILE:acas> ${PROJECT_SOURCE_DIR}/tests/data/e2e)
+  set_tests_properties(e2e_golden_current PROPERTIES LABELS "integration;offline" TIMEOUT 300)
+endif()
+
 # Reward-tuning studies end to end through the local executor (real `acas tune task` processes):
 # SIGKILL and resume, rescore, overrides, bad input. Only where `acas tune` is built (SQLite).
 if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)

@@ -20,7 +20,7 @@ add_executable(acas
   eval_command.cc)
 target_include_directories(acas PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(acas PRIVATE acas_rl acas_eval acas_llcem acas_sim acas_config acas_export acas_quantize acas_nnet acas_model acas_blob
-  acas_offline_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+  acas_digest acas_offline_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 acas_project_target(acas)
 # `acas plot` exists only where cairo was found (offline/plot/CMakeLists.txt).
 if(TARGET acas_plot)
@@ -28,9 +28,10 @@ if(TARGET acas_plot)
   target_link_libraries(acas PRIVATE acas_plot)
   target_compile_definitions(acas PRIVATE ACAS_HAVE_PLOT)
 endif()
-# `acas stream` and `acas replay` exist where the Linux CAN transports do (offline/CMakeLists.txt).
+# `acas stream`, `acas replay` and `acas decode` exist where the Linux CAN transports do
+# (offline/CMakeLists.txt).
 if(TARGET acas_stream)
-  target_sources(acas PRIVATE stream_command.cc replay_command.cc)
+  target_sources(acas PRIVATE stream_command.cc replay_command.cc decode_command.cc)
   target_link_libraries(acas PRIVATE acas_stream)
   target_compile_definitions(acas PRIVATE ACAS_HAVE_STREAM)
 endif()

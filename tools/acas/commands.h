@@ -21,6 +21,7 @@ void add_tune_commands(CLI::App& app);
 #ifdef ACAS_HAVE_STREAM
 void add_stream_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
+void add_decode_command(CLI::App& app);
 #endif
 
 }  // namespace acas::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
 #ifdef ACAS_HAVE_STREAM
   acas::cli::add_stream_command(app);
   acas::cli::add_replay_command(app);
+  acas::cli::add_decode_command(app);
 #endif
   try {
     app.parse(argc, argv);

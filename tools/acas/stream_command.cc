@@ -23,6 +23,7 @@ struct StreamArgs {
   bool closed_loop = false;
   bool quiet = false;
   unsigned timeout_ms = 2000;
+  std::optional<std::uint32_t> stop_intruder_after;
 };
 
 std::string mode_cell(const std::optional<can::Mode>& mode, can::StatusReason reason) {
@@ -67,6 +68,10 @@ void print_summary(const StreamArgs& a, const offline::StreamReport& report,
             << (report.closed_loop ? "closed" : "open") << " loop): " << report.completed_count()
             << " of " << report.completed.size() << " encounters completed, " << report.cycles
             << " cycles, " << report.frames_sent << " frames sent\n";
+  if (report.stop_intruder_after) {
+    std::cout << "fault drill: the intruder's track stopped after " << *report.stop_intruder_after
+              << " cycles of each encounter (metrics are not the evaluator's)\n";
+  }
   const char* names[] = {"P(NMAC)", "P(Alert)", "P(Reversal)"};
   for (std::size_t k = 0; k < 3; ++k) {
     const offline::Proportion& p = metrics.p[k];
@@ -121,6 +126,7 @@ void run_stream(const StreamArgs& a) {
   options.timeout = std::chrono::milliseconds(a.timeout_ms);
   options.record = !a.record_out.empty();
   options.record_interface = a.interface;
+  options.stop_intruder_after = a.stop_intruder_after;
   platform::SocketCanTransport transport;
   const auto filters = offline::stream_filters();
   offline::open_socketcan(transport, a.interface, filters);
@@ -176,6 +182,11 @@ void add_stream_command(CLI::App& app) {
                   "Write outcomes, metrics, missing advisories and counters as JSON");
   cmd->add_option("--trace", a->trace_out,
                   "Write every cycle's advisory as CSV, the format of `acas eval --trace`");
+  cmd->add_option("--stop-intruder-after", a->stop_intruder_after,
+                  "Fault drill: send the intruder's track only in the first N cycles of each "
+                  "encounter, then the ownship state alone (the flight computer drops the track: "
+                  "DEGRADED); advisories and metrics then differ from `acas eval`")
+      ->check(CLI::Range(0U, 86400U));
   cmd->add_flag("--quiet", a->quiet, "No live table");
   cmd->callback([a] { run_stream(*a); });
 }

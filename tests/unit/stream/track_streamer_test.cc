@@ -44,6 +44,8 @@ struct FakeOptions {
   bool send_status = true;
   // Before each advisory a copy with a broken CRC, after it a repeat of it.
   bool corrupt = false;
+  // can::kNoThreat: advisories that no track drove, which come without QVALUES.
+  std::uint8_t threat_id = 0;
   std::function<std::uint8_t(std::uint32_t cycle)> action = [](std::uint32_t) {
     return advisory::kClearOfConflict;
   };
@@ -134,7 +136,8 @@ class FakeFlightComputer {
     if (!options_.answer) {
       return;
     }
-    can::AdvisoryMsg advisory = can::make_advisory(cycle, options_.action(cycle), 0);
+    can::AdvisoryMsg advisory =
+        can::make_advisory(cycle, options_.action(cycle), options_.threat_id);
     advisory.counter = next(advisory_counter_);
     can::Frame frame;
     ASSERT_EQ(can::encode(advisory, frame), can::CodecStatus::kOk);
@@ -146,6 +149,9 @@ class FakeFlightComputer {
     send(frame);
     if (options_.corrupt) {
       send(frame);
+    }
+    if (options_.threat_id == can::kNoThreat) {
+      return;
     }
     for (std::uint8_t a = 0; a < advisory::kActionCount; ++a) {
       can::QValueMsg q;
@@ -197,15 +203,13 @@ class FakeFlightComputer {
   std::thread thread_;  // last: starts once everything above is set up
 };
 
-constexpr platform::CanFilter kEverything{0, 0};
-
 class StreamerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto filters = stream_filters();
-    ASSERT_EQ(
-        platform::UnixTransport::make_pair(streamer_end_, filters, fc_end_, {&kEverything, 1}),
-        platform::TransportStatus::kOk);
+    ASSERT_EQ(platform::UnixTransport::make_pair(streamer_end_, filters, fc_end_,
+                                                 {&platform::kAnyFrame, 1}),
+              platform::TransportStatus::kOk);
   }
 
   static std::vector<Encounter> encounters(std::size_t count, std::uint64_t seed) {
@@ -476,6 +480,59 @@ TEST_F(StreamerTest, AStateBeyondTheBusRangesIsTheSetsFault) {
     EXPECT_NE(std::string(e.what()).find("INTRUDER_HPOS cannot carry the state"), std::string::npos)
         << e.what();
   }
+}
+
+TEST_F(StreamerTest, AFaultDrillStopsTheIntruderTrackAfterNCyclesOfEachEncounter) {
+  FakeOptions fake;
+  fake.action = scripted;
+  FakeFlightComputer fc(fc_end_, fake);
+  StreamOptions options;
+  options.stop_intruder_after = 5;
+  const std::vector<Encounter> set = encounters(2, 39);
+  const StreamReport report = stream_encounters(streamer_end_, set, options);
+  ASSERT_TRUE(report.complete());
+  // Rolling counters and track sequences go on from the frames actually sent.
+  EXPECT_EQ(fc.bad_inputs(), 0U);
+  const std::vector<CycleInputs> inputs = fc.inputs();
+  ASSERT_EQ(inputs.size(), report.cycles);
+  std::size_t cycle = 0;
+  std::size_t updates = 0;
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    ASSERT_GT(report.traces[i].size(), 5U);
+    for (std::uint32_t t = 0; t < report.traces[i].size(); ++t, ++cycle) {
+      SCOPED_TRACE("encounter " + std::to_string(i) + " t " + std::to_string(t));
+      const CycleInputs& in = inputs[cycle];
+      EXPECT_TRUE(in.ownship.nav_valid);
+      ASSERT_TRUE(in.sync.has_value());
+      EXPECT_EQ(in.sync->reset, t == 0);
+      if (t < 5) {
+        EXPECT_EQ(in.hpos.sequence, updates % can::kSequenceModulo);
+        EXPECT_EQ(in.vert.sequence, updates % can::kSequenceModulo);
+        EXPECT_EQ(in.hpos.counter, updates % can::kCounterModulo);
+        EXPECT_NE(in.hpos.rel_north, 0.0F);
+        ++updates;
+      } else {  // no part of the track came in this cycle
+        EXPECT_EQ(in.hpos.rel_north, 0.0F);
+        EXPECT_EQ(in.hpos.rel_east, 0.0F);
+        EXPECT_EQ(in.vert.rel_up, 0.0F);
+      }
+    }
+  }
+  EXPECT_EQ(updates, 5 * set.size());
+  EXPECT_EQ(report.frames_sent, 2 * report.cycles + 3 * updates);
+  EXPECT_EQ(to_json(set, report)["stop_intruder_after"], 5);
+}
+
+TEST_F(StreamerTest, AnAdvisoryNoTrackDroveIsNotKeptWaitingForQValues) {
+  FakeOptions fake;
+  fake.threat_id = can::kNoThreat;
+  FakeFlightComputer fc(fc_end_, fake);
+  const std::vector<Encounter> set = encounters(1, 40);
+  const StreamReport report = stream_encounters(streamer_end_, set, {});
+  ASSERT_TRUE(report.complete());
+  EXPECT_EQ(report.received.qvalues, 0U);
+  EXPECT_EQ(report.cycles_without_qvalues, 0U);
+  EXPECT_TRUE(to_json(set, report)["stop_intruder_after"].is_null());
 }
 
 }  // namespace
