@@ -31,13 +31,22 @@ if(SQLite3_FOUND)
     study_store.cc
     study.cc
     study_task.cc
+    gates.cc
+    trial_export.cc
+    report.cc
     executor_local.cc
     executor_slurm.cc)
   target_include_directories(acas_study PUBLIC ${PROJECT_SOURCE_DIR}
     PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(acas_study PUBLIC acas_tune acas_rl acas_eval acas_export acas_quantize
+  target_link_libraries(acas_study PUBLIC acas_tune acas_rl acas_digest acas_eval acas_export acas_quantize
     acas_sim acas_config acas_blob acas_offline_common SQLite::SQLite3)
   acas_project_target(acas_study)
+  # `acas tune report`'s plots, where cairo is (offline/plot/CMakeLists.txt comes first).
+  if(TARGET acas_plot)
+    add_library(acas_study_plot STATIC ${PROJECT_SOURCE_DIR}/offline/plot/study_plots.cc)
+    target_link_libraries(acas_study_plot PUBLIC acas_study acas_plot)
+    acas_project_target(acas_study_plot)
+  endif()
 else()
   message(STATUS "acas_study: SQLite not found (libsqlite3-dev), `acas tune` is not built")
 endif()

@@ -84,6 +84,7 @@ StudyConfig study_config_from_json(const json& document, const std::string& sour
   read_if_present(score, "targets", c.score.targets);
   read_if_present(score, "weights", c.score.weights);
   read_if_present(section(document, "stability"), "max_alert_variance", c.max_alert_variance);
+  c.gates = gates_from_json(section(document, "gates"), c.gates);
 
   const json& proposer = section(document, "proposer");
   if (proposer.contains("pending")) {
@@ -160,6 +161,7 @@ json to_json(const StudyConfig& c) {
           {"evaluation", evaluation},
           {"score", {{"targets", c.score.targets}, {"weights", c.score.weights}}},
           {"stability", {{"max_alert_variance", c.max_alert_variance}}},
+          {"gates", to_json(c.gates)},
           {"proposer",
            {{"pending", to_string(c.proposer.pending)},
             {"restarts", c.proposer.fit.restarts},

@@ -12,6 +12,7 @@
 
 #include "offline/eval/evaluate.h"
 #include "offline/rl/train_config.h"
+#include "offline/tune/gates.h"
 #include "offline/tune/proposer.h"
 #include "offline/tune/search_space.h"
 
@@ -57,6 +58,7 @@ struct StudyConfig {
   double max_alert_variance = 1e-3;
   ProposerOptions proposer;
   ExecutorConfig executor;
+  ExportGates gates;  // what `acas export --study` certifies
 };
 
 const nlohmann::json& study_config_schema();

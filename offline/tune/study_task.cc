@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "offline/common/atomic_file.h"
+#include "offline/common/digest.h"
 #include "offline/eval/evaluate.h"
 #include "offline/export/exporter.h"
 #include "offline/model/float_model_file.h"
@@ -18,7 +19,6 @@
 #include "offline/sim/encounter_file.h"
 #include "offline/sim/uniform_generator.h"
 #include "offline/tune/study_store.h"
-#include "runtime/core/blob/signature.h"
 #include "runtime/core/mlp/dispatch.h"
 
 namespace acas::offline::tune {
@@ -28,19 +28,8 @@ namespace {
 using nlohmann::json;
 using Seconds = std::chrono::duration<double>;
 
-std::string sha256_hex(const std::filesystem::path& path) {
-  if (!blob::crypto_init()) {
-    throw std::runtime_error("libsodium failed to initialise");
-  }
-  const std::vector<std::uint8_t> bytes = read_file(path);
-  const blob::Digest digest = blob::sha256(bytes);
-  static const char* digits = "0123456789abcdef";
-  std::string hex;
-  for (const std::uint8_t b : digest) {
-    hex += digits[b >> 4];
-    hex += digits[b & 15];
-  }
-  return hex;
+std::string file_sha256_hex(const std::filesystem::path& path) {
+  return sha256_hex(read_file(path));
 }
 
 const mlp::KernelOps& kernel_from_environment() {
@@ -59,26 +48,12 @@ const mlp::KernelOps& kernel_from_environment() {
 // runtime's int8 engine: the metrics are those of what would ship.
 Metrics evaluate_as_exported(const FloatMlp& model, const TrainConfig& training,
                              const json& evaluation) {
-  const std::size_t calibration_count = evaluation.at("calibration_encounters").get<std::size_t>();
-  const std::uint64_t calibration_seed = evaluation.at("calibration_seed").get<std::uint64_t>();
-  const std::vector<Encounter> calibration_set =
-      generate_uniform_set(training.encounters, training.dynamics, calibration_count, std::nullopt,
-                           calibration_seed, training.threads)
-          .encounters;
-  const Calibration calibration =
-      in_flight_calibration(model, calibration_set, calibration_count / 2, training.dynamics,
-                            "uniform generator, seed " + std::to_string(calibration_seed));
   QuantizeOptions options;
   options.search = true;
-  const QuantizedModel quantized = quantize(model, calibration.inputs, options);
-
-  const EncounterSet set = load_encounter_set(evaluation.at("encounters").get<std::string>());
-  FlyOptions fly;
-  fly.dynamics = generation_dynamics(set);
-  fly.threads = training.threads;
-  const std::vector<EncounterOutcome> outcomes =
-      fly_encounters(set.encounters, int8_policy(quantized, kernel_from_environment()), fly);
-  return summarize(set.encounters, outcomes);
+  const QuantizedModel quantized =
+      quantize(model, run_calibration(model, training, evaluation).inputs, options);
+  return fly_run_evaluation(int8_policy(quantized, kernel_from_environment()), evaluation,
+                            training.threads);
 }
 
 void log_invocation(const std::filesystem::path& run_dir) {
@@ -87,6 +62,26 @@ void log_invocation(const std::filesystem::path& run_dir) {
 }
 
 }  // namespace
+
+Calibration run_calibration(const FloatMlp& model, const TrainConfig& training,
+                            const json& evaluation) {
+  const std::size_t calibration_count = evaluation.at("calibration_encounters").get<std::size_t>();
+  const std::uint64_t calibration_seed = evaluation.at("calibration_seed").get<std::uint64_t>();
+  const std::vector<Encounter> calibration_set =
+      generate_uniform_set(training.encounters, training.dynamics, calibration_count, std::nullopt,
+                           calibration_seed, training.threads)
+          .encounters;
+  return in_flight_calibration(model, calibration_set, calibration_count / 2, training.dynamics,
+                               "uniform generator, seed " + std::to_string(calibration_seed));
+}
+
+Metrics fly_run_evaluation(const PolicyFactory& policy, const json& evaluation, unsigned threads) {
+  const EncounterSet set = load_encounter_set(evaluation.at("encounters").get<std::string>());
+  FlyOptions fly;
+  fly.dynamics = generation_dynamics(set);
+  fly.threads = threads;
+  return summarize(set.encounters, fly_encounters(set.encounters, policy, fly));
+}
 
 std::filesystem::path study_directory(const std::filesystem::path& study) {
   return std::filesystem::absolute(study).string() + ".runs";
@@ -125,8 +120,8 @@ bool run_task(const std::filesystem::path& run_dir, const std::atomic<bool>* sto
       {"metrics", to_json(metrics)},
       {"timings", {{"train_s", train_s}, {"eval_s", eval_s}, {"resumed_at_step", resumed_at}}},
       {"artifacts",
-       {{"model", {{"path", model.string()}, {"sha256", sha256_hex(model)}}},
-        {"encounters", {{"path", encounters}, {"sha256", sha256_hex(encounters)}}}}},
+       {{"model", {{"path", model.string()}, {"sha256", file_sha256_hex(model)}}},
+        {"encounters", {{"path", encounters}, {"sha256", file_sha256_hex(encounters)}}}}},
       {"config_hash", config_hash(training)},
       {"finished_utc", utc_now()}};
   write_file_atomically(result_path(run_dir), result.dump(2) + "\n");

@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "offline/eval/evaluate.h"
+#include "offline/export/exporter.h"
+#include "offline/rl/train_config.h"
 #include "offline/tune/executor.h"
 
 namespace acas::offline::tune {
@@ -23,6 +26,15 @@ inline std::filesystem::path task_spec_path(const std::filesystem::path& run_dir
 inline std::filesystem::path result_path(const std::filesystem::path& run_dir) {
   return run_dir / "result.json";
 }
+
+// The calibration a run quantizes its model with (task.json's "evaluation": in-flight
+// observations on calibration_encounters uniform encounters of calibration_seed), and the run's
+// evaluation set flown closed loop by `policy`. `acas export --study` uses both, so the blob it
+// certifies is the network the study measured.
+Calibration run_calibration(const FloatMlp& model, const TrainConfig& training,
+                            const nlohmann::json& evaluation);
+Metrics fly_run_evaluation(const PolicyFactory& policy, const nlohmann::json& evaluation,
+                           unsigned threads);
 
 // Trains (resuming from the run's checkpoint), evaluates, writes result.json: {"metrics": raw
 // Metrics, "timings": {...}, "artifacts": {"model": {"path", "sha256"}, "encounters": {...}}}.

@@ -36,6 +36,13 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_cli_test.sh $<TARGET_FILE:acas>)
   set_tests_properties(tune_cli_test PROPERTIES LABELS "integration;offline" TIMEOUT 900)
 endif()
+# `acas export --study` (certification gates, provenance) and `acas tune report` on a tiny study.
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
+  add_test(NAME tune_export_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_export_test.sh $<TARGET_FILE:acas>
+      $<TARGET_EXISTS:acas_study_plot>)
+  set_tests_properties(tune_export_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
+endif()
 # The Slurm executor on a real one-node cluster that the script starts on localhost (root and
 # Debian's slurmctld, slurmd, munge: tools/setup.sh --slurm); skipped where they are missing.
 if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)

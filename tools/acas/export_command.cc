@@ -1,6 +1,11 @@
+// `acas export`: a float model, or the network a reward-tuning study trained for one trial,
+// quantized to int8 and written as a signed blob. From a study the blob is certified first: the
+// int8 policy flies the study's evaluation set through the runtime engine and every gate of the
+// study config must pass, or nothing is written (schemas/tune.md, "Export").
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "offline/common/atomic_file.h"
 #include "offline/common/csv_rows.h"
@@ -8,8 +13,16 @@
 #include "offline/model/float_model_file.h"
 #include "offline/quantize/compare.h"
 #include "offline/sim/encounter_file.h"
+#include "runtime/core/blob/blob_format.h"
+#include "runtime/core/blob/blob_loader.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
+#ifdef ACAS_HAVE_TUNE
+#include "offline/tune/gates.h"
+#include "offline/tune/study.h"
+#include "offline/tune/study_task.h"
+#include "offline/tune/trial_export.h"
+#endif
 
 namespace acas::cli {
 namespace {
@@ -22,7 +35,16 @@ struct ExportArgs {
   std::size_t golden = 8;
   std::uint64_t seed = 1;
   double percentile = 99.99;
+  // From a study: the trial, a seed index (-1: the one the study counts), gate overrides.
+  std::string study;
+  std::int64_t trial = 0;
+  int seed_index = -1;
+  std::vector<std::string> gates;
 };
+
+#ifdef ACAS_HAVE_TUNE
+namespace tune = offline::tune;
+#endif
 
 Eigen::MatrixXf csv_matrix(const std::string& path, Eigen::Index inputs) {
   const offline::CsvRows rows = offline::read_csv_rows(path, static_cast<std::size_t>(inputs));
@@ -30,7 +52,82 @@ Eigen::MatrixXf csv_matrix(const std::string& path, Eigen::Index inputs) {
                                            static_cast<Eigen::Index>(rows.rows()));
 }
 
+offline::ExportSettings export_settings(const ExportArgs& a, const mlp::KernelOps& kernel,
+                                        nlohmann::json provenance) {
+  offline::ExportSettings settings;
+  settings.activation = a.activation;
+  settings.percentile = a.percentile;
+  settings.golden = a.golden;
+  settings.kernel = &kernel;
+  settings.provenance = std::move(provenance);
+  return settings;
+}
+
+// Fails before any work when the blob could not be written at the end.
+void check_output_directory(const std::string& output) {
+  const std::filesystem::path dir = std::filesystem::absolute(output).parent_path();
+  if (!std::filesystem::is_directory(dir)) {
+    throw std::invalid_argument(output + ": directory " + dir.string() +
+                                " does not exist; create it or name another output");
+  }
+}
+
+void write_blob_file(const std::string& output, const offline::ExportResult& result,
+                     const offline::Calibration& calibration, const offline::SigningKey& key) {
+  offline::write_file_atomically(output, std::as_bytes(std::span(result.blob)));
+  print_export_report(output, result, calibration, key);
+}
+
+#ifdef ACAS_HAVE_TUNE
+// Prints the gates; any failure ends the export before a byte is written.
+void enforce_gates(const std::vector<tune::GateResult>& results, const std::string& output) {
+  if (results.empty()) {
+    return;
+  }
+  std::cout << tune::gate_table(results) << std::flush;
+  if (!tune::all_passed(results)) {
+    throw std::runtime_error("certification failed, gate(s) " + tune::failed_gate_names(results) +
+                             ": no blob written (" + output +
+                             " untouched); export a better network or change the limits (--gate "
+                             "NAME=VALUE, or the study config's `gates`)");
+  }
+}
+
+// Tensors and golden vectors (everything between the header and the manifest) of two blobs of
+// the same network: the blob written must be the one that was certified.
+std::span<const std::uint8_t> network_bytes(const std::vector<std::uint8_t>& blob_bytes) {
+  blob::BlobInfo info;
+  if (blob::peek(blob_bytes, &info) != blob::BlobStatus::kOk) {
+    throw std::runtime_error("export: the blob just written does not parse");
+  }
+  const std::size_t end = static_cast<std::size_t>(info.manifest.data() - blob_bytes.data());
+  return std::span(blob_bytes).subspan(blob::kHeaderBytes, end - blob::kHeaderBytes);
+}
+
+void check_same_network(const offline::ExportResult& certified,
+                        const offline::ExportResult& written) {
+  const auto a = network_bytes(certified.blob);
+  const auto b = network_bytes(written.blob);
+  if (!std::equal(a.begin(), a.end(), b.begin(), b.end())) {
+    throw std::runtime_error(
+        "export: quantizing the model again gave other weights than the certified ones; "
+        "nothing written (report this: quantization must be deterministic)");
+  }
+}
+
+tune::ExportGates gates_with_overrides(tune::ExportGates gates, const ExportArgs& a) {
+  for (const std::string& g : a.gates) {
+    tune::apply_gate_override(gates, g);
+  }
+  return gates;
+}
+#endif
+
 void run_export(const ExportArgs& a) {
+#ifdef ACAS_HAVE_TUNE
+  const tune::ExportGates gates = gates_with_overrides(tune::no_gates(), a);
+#endif
+  check_output_directory(a.output);
   const std::vector<std::uint8_t> model_bytes = offline::read_file(a.model);
   const offline::FloatMlp model = offline::load_float_model(a.model);
   const offline::SigningKey key = offline::read_signing_key(a.key);
@@ -58,17 +155,90 @@ void run_export(const ExportArgs& a) {
     calibration.check_source = {
         {"kind", "uniform in-range"}, {"count", a.check_random}, {"seed", a.seed + 1}};
   }
-  offline::ExportSettings settings;
-  settings.activation = a.activation;
-  settings.percentile = a.percentile;
-  settings.golden = a.golden;
-  settings.kernel = &kernel;
-  settings.provenance =
-      provenance({{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}});
-  const offline::ExportResult result = offline::export_blob(model, calibration, key, settings);
-  offline::write_file_atomically(a.output, std::as_bytes(std::span(result.blob)));
-  print_export_report(a.output, result, calibration, key);
+  offline::ExportSettings settings = export_settings(
+      a, kernel,
+      provenance({{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}}));
+  offline::ExportResult result = offline::export_blob(model, calibration, key, settings);
+#ifdef ACAS_HAVE_TUNE
+  const std::vector<tune::GateResult> results =
+      tune::check_gates(gates, {std::nullopt, result.report.agreement_rate, std::nullopt});
+  enforce_gates(results, a.output);
+  if (!results.empty()) {
+    settings.provenance["gates"] = tune::to_json(results);
+    const offline::ExportResult certified = std::move(result);
+    result = offline::export_blob(model, calibration, key, settings);
+    check_same_network(certified, result);
+  }
+#endif
+  write_blob_file(a.output, result, calibration, key);
 }
+
+#ifdef ACAS_HAVE_TUNE
+void print_int8_metrics(const offline::Metrics& m, const tune::TrialModel& trial) {
+  const offline::Metrics study = tune::metrics_from_json(trial.run.metrics);
+  std::cout << std::setprecision(5) << "int8 blob on " << m.encounters << " encounters:";
+  for (std::size_t k = 0; k < 3; ++k) {
+    std::cout << " " << offline::kMetricNames[k] << " " << m.p[k].value << " [" << m.p[k].lo << ", "
+              << m.p[k].hi << "]";
+  }
+  const bool same = offline::to_json(m) == trial.run.metrics;
+  std::cout << "\n";
+  if (same) {
+    std::cout << "the same as the study recorded for this seed\n";
+  } else {
+    std::cout << "the study recorded p_nmac " << study.p[offline::kNmac].value << ", p_alert "
+              << study.p[offline::kAlert].value << ", p_reversal "
+              << study.p[offline::kReversal].value << " for this seed\n";
+  }
+}
+
+// The trial's network, calibrated as its run was, exported, and flown as the flight computer
+// loads the blob; the gates then decide whether that blob is written, with its provenance.
+void run_study_export(const ExportArgs& a) {
+  check_output_directory(a.output);
+  const tune::StudyStore store = tune::StudyStore::open(a.study);
+  const tune::StudyConfig config = tune::load_study_config(store);
+  const tune::ExportGates gates = gates_with_overrides(config.gates, a);
+  const tune::TrialModel m = tune::load_trial_model(
+      store, a.trial, a.seed_index >= 0 ? std::optional<int>(a.seed_index) : std::nullopt);
+  const offline::SigningKey key = offline::read_signing_key(a.key);
+  const mlp::KernelOps& kernel = choose_kernel(a.kernel);
+  const nlohmann::json& evaluation = m.spec.at("evaluation");
+  std::cout << "trial " << m.trial.id << " seed " << m.run.seed_index
+            << (m.counted ? " (the seed the study counts)" : " (not the counted seed)") << ": "
+            << m.model_path.string() << "\n";
+
+  const offline::Calibration calibration = tune::run_calibration(m.model, m.training, evaluation);
+  offline::ExportSettings settings =
+      export_settings(a, kernel,
+                      provenance({{"study", a.study},
+                                  {"trial", m.trial.id},
+                                  {"seed_index", m.run.seed_index},
+                                  {"float_model", m.model_path.string()},
+                                  {"sha256", m.model_sha256}}));
+  const offline::ExportResult certified = offline::export_blob(m.model, calibration, key, settings);
+  const offline::Metrics metrics = tune::fly_run_evaluation(
+      offline::blob_policy(certified.blob, key.public_key, kernel), evaluation, 0);
+  print_int8_metrics(metrics, m);
+  const std::vector<tune::GateResult> results =
+      tune::check_gates(gates, {metrics, certified.report.agreement_rate, m.trial.unstable});
+  enforce_gates(results, a.output);
+
+  nlohmann::json p = tune::trial_provenance(store, m);
+  p["int8_evaluation"] = {
+      {"kernel", mlp::to_string(kernel.id)},
+      {"through", "the signed blob, verified and armed by the runtime loader"},
+      {"metrics", offline::to_json(metrics)},
+      {"score", offline::to_json(offline::score(metrics, config.score), config.score)}};
+  p["gates"] = tune::to_json(results);
+  p["toolchain"] = settings.provenance.at("toolchain");
+  p["created_utc"] = settings.provenance.at("created_utc");
+  settings.provenance["provenance"] = p;
+  const offline::ExportResult result = offline::export_blob(m.model, calibration, key, settings);
+  check_same_network(certified, result);
+  write_blob_file(a.output, result, calibration, key);
+}
+#endif
 
 }  // namespace
 
@@ -76,7 +246,7 @@ void add_export_command(CLI::App& app) {
   auto* cmd =
       app.add_subcommand("export", "Quantize a float model to int8 and write a signed weight blob");
   auto a = std::make_shared<ExportArgs>();
-  cmd->add_option("--model", a->model, "Float model file")->required()->check(CLI::ExistingFile);
+  auto* model = cmd->add_option("--model", a->model, "Float model file")->check(CLI::ExistingFile);
   cmd->add_option("--key", a->key, "Secret signing key (PREFIX.key from acas keygen)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -84,16 +254,18 @@ void add_export_command(CLI::App& app) {
   auto* csv = cmd->add_option("--calibration", a->calibration_csv,
                               "CSV of calibration inputs, one column per input")
                   ->check(CLI::ExistingFile);
-  cmd->add_option("--calibration-encounters", a->calibration_encounters,
-                  "Encounter set: calibrate on the observations the float policy meets flying "
-                  "its first half, check on its second half")
-      ->excludes(csv)
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--calibration-random", a->calibration_random,
-                  "Without --calibration: this many uniform in-range inputs (with "
-                  "--calibration-encounters: 1/40 of it is the encounters flown per half)")
-      ->excludes(csv)
-      ->check(CLI::Range(1, 10000000));
+  [[maybe_unused]] auto* calibration_encounters =
+      cmd->add_option("--calibration-encounters", a->calibration_encounters,
+                      "Encounter set: calibrate on the observations the float policy meets flying "
+                      "its first half, check on its second half")
+          ->excludes(csv)
+          ->check(CLI::ExistingFile);
+  [[maybe_unused]] auto* calibration_random =
+      cmd->add_option("--calibration-random", a->calibration_random,
+                      "Without --calibration: this many uniform in-range inputs (with "
+                      "--calibration-encounters: 1/40 of it is the encounters flown per half)")
+          ->excludes(csv)
+          ->check(CLI::Range(1, 10000000));
   cmd->add_option("--check-random", a->check_random,
                   "Held-out uniform in-range inputs for the int8-vs-float report")
       ->check(CLI::Range(1, 10000000));
@@ -106,7 +278,39 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("--percentile", a->percentile, "Percentile for --activation percentile")
       ->check(CLI::Range(50.0, 100.0));
   cmd->add_option("--kernel", a->kernel, "Kernel for the report (default: fastest)");
+#ifdef ACAS_HAVE_TUNE
+  auto* study = cmd->add_option("--study", a->study,
+                                "Study file: export a trial's network, certified by the study "
+                                "config's gates on its evaluation set (schemas/tune.md)")
+                    ->excludes(model)
+                    ->excludes(csv)
+                    ->excludes(calibration_encounters)
+                    ->excludes(calibration_random)
+                    ->check(CLI::ExistingFile);
+  auto* trial =
+      cmd->add_option("--trial", a->trial, "With --study: the trial id (`acas tune status`)")
+          ->needs(study);
+  cmd->add_option("--seed-index", a->seed_index,
+                  "With --study: this seed's network (default: the one the study counts)")
+      ->needs(study)
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--gate", a->gates,
+                  "NAME=VALUE, overrides a gate (max_p_nmac, max_p_alert, max_p_reversal, "
+                  "min_action_agreement, require_stable); without --study only "
+                  "min_action_agreement applies");
+  cmd->callback([a, model, study, trial] {
+    if (study->count() == 0 && model->count() == 0) {
+      throw CLI::RequiredError("--model or --study");
+    }
+    if (study->count() > 0 && trial->count() == 0) {
+      throw CLI::RequiredError("--trial (with --study)");
+    }
+    study->count() > 0 ? run_study_export(*a) : run_export(*a);
+  });
+#else
+  model->required();
   cmd->callback([a] { run_export(*a); });
+#endif
 }
 
 }  // namespace acas::cli

@@ -1,5 +1,6 @@
 // `acas tune`: reward-tuning studies (offline/tune, schemas/tune.md): run, resume, status,
-// rescore, the paper's hand overrides (sweep, box), and `task`, the one run an executor starts.
+// rescore, the paper's hand overrides (sweep, box), the report (tables and plots), and `task`,
+// the one run an executor starts.
 #include <unistd.h>
 
 #include <csignal>
@@ -9,9 +10,13 @@
 
 #include "offline/config/json_schema.h"
 #include "offline/tune/executor.h"
+#include "offline/tune/report.h"
 #include "offline/tune/study.h"
 #include "offline/tune/study_task.h"
 #include "tools/acas/commands.h"
+#ifdef ACAS_HAVE_STUDY_PLOTS
+#include "offline/plot/study_plots.h"
+#endif
 
 namespace acas::cli {
 namespace {
@@ -26,6 +31,8 @@ struct TuneArgs {
   bool include_ends = false;
   std::uint64_t box_seed = 1;
   std::vector<double> targets, weights, half_widths;
+  std::size_t top = 10;
+  std::string plots;  // empty: <study>.plots
 };
 
 // The binary the executors start tasks with: this one.
@@ -102,6 +109,25 @@ void run_rescore(const TuneArgs& a) {
   std::cout << "acas tune: rescored " << n << " trials from their stored metrics\n";
 }
 
+// The tables; then the plots where cairo is built, by default in <study>.plots beside the study.
+void run_report(const TuneArgs& a) {
+  const tune::StudyStore store = tune::StudyStore::open(a.study);
+  const tune::StudyReport report = tune::load_study_report(store);
+  tune::print_report(report, a.top, std::cout);
+#ifdef ACAS_HAVE_STUDY_PLOTS
+  const std::string dir = a.plots.empty() ? a.study + ".plots" : a.plots;
+  for (const std::filesystem::path& file : offline::plot::write_study_plots(report, dir)) {
+    std::cout << "wrote " << file.string() << "\n";
+  }
+#else
+  if (!a.plots.empty()) {
+    throw std::invalid_argument(
+        "--plots: this acas was built without cairo (libcairo2-dev), so it draws no plots; the "
+        "tables above are the report");
+  }
+#endif
+}
+
 // SIGTERM (Slurm's time limit, scancel) or Ctrl-C: checkpoint, exit non-zero; the executor
 // retries and the retry continues from the checkpoint.
 std::atomic<bool> g_stop{false};
@@ -167,6 +193,16 @@ void add_tune_commands(CLI::App& app) {
       ->delimiter(',');
   rescore->add_option("--weights", a->weights, "Their weights")->expected(3)->delimiter(',');
   rescore->callback([a] { run_rescore(*a); });
+
+  auto* report =
+      study_option(tune_cmd->add_subcommand("report",
+                                            "The best trials, their parameters and seeds' alert "
+                                            "rates (the paper's tables), and plots"),
+                   *a);
+  report->add_option("--top", a->top, "Trials in the tables")->check(CLI::PositiveNumber);
+  report->add_option("--plots", a->plots,
+                     "Directory for the PNG plots (default: STUDY.plots beside the study)");
+  report->callback([a] { run_report(*a); });
 
   auto* task = study_option(tune_cmd->add_subcommand("task", "One run (started by executors)"), *a);
   task->add_option("--trial", a->trial, "Trial id")->required();

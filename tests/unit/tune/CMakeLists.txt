@@ -9,7 +9,7 @@ acas_add_test(offline_tune_test
 # Studies: config, study file, Slurm executor pieces (where SQLite was found).
 if(TARGET acas_study)
   acas_add_test(offline_study_test
-    SOURCES study_config_test.cc study_store_test.cc study_slurm_test.cc
+    SOURCES study_config_test.cc study_store_test.cc study_slurm_test.cc gates_test.cc
     LIBS acas_study
     LABELS offline)
   target_compile_definitions(offline_study_test PRIVATE
