@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <new>
@@ -22,6 +21,7 @@
 #include "tests/support/random_network.h"
 #include "tests/unit/fc/fc_test_support.h"
 #include "tests/unit/fc/loop_driver.h"
+#include "tests/unit/fc/loop_setup.h"
 
 // A dynamically linked binary replaces the malloc family by defining it (glibc supports that
 // interposition) and forwards to glibc's internal entry points. A static binary cannot: static
@@ -313,34 +313,12 @@ TEST(NoAllocation, FlightCoreCyclesWithAFullTrackTable) {
 TEST(NoAllocation, FlightLoopCyclesOverTheUnixTransport) {
   const offline::QuantizedModel model = fc::testing::observation_network({64, 64}, 19);
   const fc::testing::TestBlob blob = fc::testing::make_blob(model);
-  const std::string dir = ::testing::TempDir();
-  const std::string blob_path = dir + "no_allocation_loop.blob";
-  const std::string key_path = dir + "no_allocation_loop.pub";
-  {
-    std::FILE* f = std::fopen(blob_path.c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    ASSERT_EQ(std::fwrite(blob.bytes.data(), 1, blob.bytes.size(), f), blob.bytes.size());
-    std::fclose(f);
-    f = std::fopen(key_path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    for (const std::uint8_t b : blob.key.public_key.bytes) {
-      std::fprintf(f, "%02x", b);
-    }
-    std::fclose(f);
-  }
-  std::vector<std::uint8_t> buffer(platform::kMaxBlobBytes);
-  std::vector<std::byte> arena(config::kArenaBytes);
-  auto core = std::make_unique<fc::FlightCore>();
-  platform::FlightLoopOptions options;
-  options.core.timing = fc::TimingMode::kSync;
-  options.blob_path = blob_path.c_str();
-  options.pubkey_path = key_path.c_str();
-  options.kernel = &fc::testing::best_kernel();
-  options.blob_buffer = buffer;
-  options.arena = arena;
-  options.log_fd = -1;
+  const fc::testing::BlobFiles files(blob.key);
+  files.write_blob(blob.bytes);
+  fc::testing::LoopStorage storage(files, fc::testing::best_kernel());
+  storage.options.log_fd = -1;
   fc::testing::LoopDriver driver;
-  ASSERT_TRUE(driver.start(*core, options));
+  ASSERT_TRUE(driver.start(*storage.core, storage.options));
   fc::testing::InputSender sender;
   std::array<can::Frame, fc::testing::kMaxAnswerFrames> answer{};
   const auto cycle = [&](std::uint32_t k) {
@@ -369,8 +347,6 @@ TEST(NoAllocation, FlightLoopCyclesOverTheUnixTransport) {
   EXPECT_EQ(g_trapped_calls.load(), 0) << "heap calls in the flight loop";
   EXPECT_EQ(answered, kCycles);
   EXPECT_EQ(driver.stop(), platform::LoopExit::kPeerClosed);
-  std::remove(blob_path.c_str());
-  std::remove(key_path.c_str());
 }
 
 }  // namespace

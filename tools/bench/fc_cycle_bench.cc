@@ -7,14 +7,11 @@
 // 25 -> 7 x 512 -> 9, random weights (the kernels' time does not depend on the values).
 //
 //   fc_cycle_bench [--cycles=10000] [--intruders=32] [--kernel=NAME]
-#include <stdlib.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -24,10 +21,10 @@
 #include "tests/support/random_network.h"
 #include "tests/unit/fc/input_sender.h"
 #include "tests/unit/fc/loop_driver.h"
+#include "tests/unit/fc/loop_setup.h"
 
 namespace {
 
-namespace fs = std::filesystem;
 using namespace acas;
 
 struct Options {
@@ -104,31 +101,12 @@ int run(const Options& o) {
   contents.manifest_json = R"({"bench":"fc_cycle_bench"})";
   const std::vector<std::uint8_t> blob = offline::write_blob(contents, key);
 
-  std::string pattern = (fs::temp_directory_path() / "fc-cycle-bench-XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr) {
-    std::perror("fc_cycle_bench: mkdtemp");
-    return 1;
-  }
-  const fs::path dir = pattern;
-  offline::write_key_files(key, dir / "signer");
-  const std::string blob_path = (dir / "paper.blob").string();
-  const std::string key_path = (dir / "signer.pub").string();
-  std::ofstream(blob_path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(blob.data()), static_cast<std::streamsize>(blob.size()));
-
-  std::vector<std::uint8_t> buffer(platform::kMaxBlobBytes);
-  std::vector<std::byte> arena(config::kArenaBytes);
-  auto core = std::make_unique<fc::FlightCore>();
-  platform::FlightLoopOptions options;
-  options.core.timing = fc::TimingMode::kSync;
-  options.blob_path = blob_path.c_str();
-  options.pubkey_path = key_path.c_str();
-  options.kernel = kernel;
-  options.blob_buffer = buffer;
-  options.arena = arena;
-  options.log_fd = -1;
+  const fc::testing::BlobFiles files(key);
+  files.write_blob(blob);
+  fc::testing::LoopStorage storage(files, *kernel);
+  storage.options.log_fd = -1;
   fc::testing::LoopDriver driver;
-  if (!driver.start(*core, options)) {
+  if (!driver.start(*storage.core, storage.options)) {
     std::fprintf(stderr, "fc_cycle_bench: cannot make the socket pair\n");
     return 1;
   }
@@ -178,7 +156,6 @@ int run(const Options& o) {
         std::chrono::duration_cast<std::chrono::microseconds>(received - sent).count()));
   }
   driver.stop();
-  fs::remove_all(dir);
 
   std::printf(
       "fc_cycle_bench: %u sync-mode cycles, %u intruders, network 25 -> 7 x 512 -> 9, "

@@ -14,12 +14,14 @@ acas_add_test(flight_core_test
   LIBS acas_fc_test_support
   LABELS runtime)
 
-# The real flight loop in-process over the Unix transport; the driver also serves the
-# no-allocation test and the cycle-time benchmark (tools/bench/fc_cycle_bench.cc).
+# The real flight loop in-process over the Unix transport; the driver and the loop's files and
+# storage (loop_setup) also serve the no-allocation test, the streamer's flight-loop test and the
+# cycle-time benchmark (tools/bench/fc_cycle_bench.cc).
 if(TARGET acas_flight_loop)
   find_package(Threads REQUIRED)
-  add_library(acas_fc_loop_driver STATIC loop_driver.cc)
-  target_link_libraries(acas_fc_loop_driver PUBLIC acas_flight_loop acas_fc_inputs Threads::Threads)
+  add_library(acas_fc_loop_driver STATIC loop_driver.cc loop_setup.cc)
+  target_link_libraries(acas_fc_loop_driver PUBLIC acas_flight_loop acas_fc_inputs acas_export
+    Threads::Threads)
   acas_project_target(acas_fc_loop_driver)
 
   acas_add_test(flight_loop_test

@@ -4,18 +4,16 @@
 #include "runtime/platform/linux/flight_loop.h"
 
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
 #include <atomic>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
-#include "offline/export/signing_key.h"
 #include "runtime/core/blob/blob_loader.h"
 #include "tests/unit/fc/fc_test_support.h"
 #include "tests/unit/fc/loop_driver.h"
+#include "tests/unit/fc/loop_setup.h"
 
 namespace acas::fc {
 namespace {
@@ -28,35 +26,9 @@ using platform::LoopExit;
 class FlightLoopTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "acas-fc-test-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-    model_ = testing::observation_network({16, 16}, 9);
-    blob_ = testing::make_blob(model_);
-    offline::write_key_files(blob_.key, dir_ / "signer");
-    blob_path_ = (dir_ / "policy.blob").string();
-    key_path_ = (dir_ / "signer.pub").string();
-    buffer_.resize(platform::kMaxBlobBytes);
-    arena_.resize(config::kArenaBytes);
-    core_ = std::make_unique<FlightCore>();
-    options_.blob_path = blob_path_.c_str();
-    options_.pubkey_path = key_path_.c_str();
-    options_.kernel = &testing::best_kernel();
-    options_.blob_buffer = buffer_;
-    options_.arena = arena_;
     options_.log_fd = -1;
     options_.cycle_period_ns = 20'000'000;  // 50 Hz: the tests run fast; the logic is the same
     options_.blob_retry_cycles = 2;
-    options_.core.timing = TimingMode::kSync;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  void write_blob(const std::vector<std::uint8_t>& bytes) const {
-    const std::string temp = blob_path_ + ".tmp";
-    std::ofstream(temp, std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()),
-               static_cast<std::streamsize>(bytes.size()));
-    fs::rename(temp, blob_path_);  // the loop never sees half a file
   }
   testing::Outputs answer() {
     std::array<can::Frame, testing::kMaxAnswerFrames> frames{};
@@ -85,23 +57,20 @@ class FlightLoopTest : public ::testing::Test {
     }
   }
 
-  fs::path dir_;
-  offline::QuantizedModel model_;
-  testing::TestBlob blob_;
-  std::string blob_path_;
-  std::string key_path_;
-  std::vector<std::uint8_t> buffer_;
-  std::vector<std::byte> arena_;
-  std::unique_ptr<FlightCore> core_;
-  platform::FlightLoopOptions options_;
+  offline::QuantizedModel model_ = testing::observation_network({16, 16}, 9);
+  testing::TestBlob blob_ = testing::make_blob(model_);
+  testing::BlobFiles files_{blob_.key};
+  testing::LoopStorage storage_{files_, testing::best_kernel()};
+  FlightCore& core_ = *storage_.core;
+  platform::FlightLoopOptions& options_ = storage_.options;
   testing::InputSender sender_;
   testing::LoopDriver driver_;
 };
 
 TEST_F(FlightLoopTest, SyncModeAnswersEverySyncWithTheAdvisoryAndTheStatus) {
-  write_blob(blob_.bytes);
+  files_.write_blob(blob_.bytes);
   options_.cycle_period_ns = platform::kFlightCyclePeriodNs;  // no idle heartbeat in between
-  ASSERT_TRUE(driver_.start(*core_, options_));
+  ASSERT_TRUE(driver_.start(core_, options_));
   for (std::uint32_t k = 1; k <= 30; ++k) {
     send_cycle_inputs(k);
     ASSERT_TRUE(driver_.send(sender_.sync(k, k == 1)));
@@ -121,7 +90,7 @@ TEST_F(FlightLoopTest, SyncModeAnswersEverySyncWithTheAdvisoryAndTheStatus) {
 
 TEST_F(FlightLoopTest, WithoutABlobFileItHeartbeatsAndRecoversWhenTheFileAppears) {
   options_.core.timing = TimingMode::kRealtime;
-  ASSERT_TRUE(driver_.start(*core_, options_));
+  ASSERT_TRUE(driver_.start(core_, options_));
   for (int i = 0; i < 3; ++i) {
     const testing::Outputs out = answer();
     EXPECT_TRUE(out.advisories.empty());
@@ -129,7 +98,7 @@ TEST_F(FlightLoopTest, WithoutABlobFileItHeartbeatsAndRecoversWhenTheFileAppears
     EXPECT_EQ(out.status.mode, Mode::kFault);
     EXPECT_EQ(out.status.reason, StatusReason::kNoBlob);
   }
-  write_blob(blob_.bytes);
+  files_.write_blob(blob_.bytes);
   // Armed, but no ownship state yet: DEGRADED, no advisory, heartbeat on.
   const testing::Outputs out = wait_for_mode(Mode::kDegraded);
   EXPECT_EQ(out.status.reason, StatusReason::kNoOwnship);
@@ -141,36 +110,36 @@ TEST_F(FlightLoopTest, WithoutABlobFileItHeartbeatsAndRecoversWhenTheFileAppears
 TEST_F(FlightLoopTest, ABadBlobFileIsAFaultUntilItIsReplaced) {
   std::vector<std::uint8_t> flipped = blob_.bytes;
   flipped[flipped.size() / 3] ^= 0x20U;
-  write_blob(flipped);
-  ASSERT_TRUE(driver_.start(*core_, options_));
+  files_.write_blob(flipped);
+  ASSERT_TRUE(driver_.start(core_, options_));
   testing::Outputs out = answer();  // sync mode, no SYNC: the idle heartbeat
   EXPECT_EQ(out.status.mode, Mode::kFault);
   EXPECT_EQ(out.status.reason, StatusReason::kBlobRejected);
   EXPECT_NE(out.status.blob_status, blob::BlobStatus::kOk);
   EXPECT_TRUE(out.advisories.empty());
-  write_blob(blob_.bytes);
+  files_.write_blob(blob_.bytes);
   out = wait_for_mode(Mode::kDegraded);
   EXPECT_EQ(out.status.reason, StatusReason::kNoOwnship);
   EXPECT_EQ(driver_.stop(), LoopExit::kPeerClosed);
 }
 
 TEST_F(FlightLoopTest, AMissingPublicKeyTrustsNoBlob) {
-  write_blob(blob_.bytes);
-  const std::string away = key_path_ + ".away";
-  fs::rename(key_path_, away);
-  ASSERT_TRUE(driver_.start(*core_, options_));
+  files_.write_blob(blob_.bytes);
+  const std::string away = files_.pubkey_path() + ".away";
+  fs::rename(files_.pubkey_path(), away);
+  ASSERT_TRUE(driver_.start(core_, options_));
   const testing::Outputs out = answer();
   EXPECT_EQ(out.status.mode, Mode::kFault);
   EXPECT_EQ(out.status.blob_status, blob::BlobStatus::kUntrustedKey);
-  fs::rename(away, key_path_);
+  fs::rename(away, files_.pubkey_path());
   EXPECT_EQ(wait_for_mode(Mode::kDegraded).status.reason, StatusReason::kNoOwnship);
   EXPECT_EQ(driver_.stop(), LoopExit::kPeerClosed);
 }
 
 TEST_F(FlightLoopTest, RealTimeModeRunsACycleOnEveryTick) {
-  write_blob(blob_.bytes);
+  files_.write_blob(blob_.bytes);
   options_.core.timing = TimingMode::kRealtime;
-  ASSERT_TRUE(driver_.start(*core_, options_));
+  ASSERT_TRUE(driver_.start(core_, options_));
   wait_for_mode(Mode::kDegraded);
   std::uint32_t last_cycle = 0;
   int advised = 0;
@@ -189,10 +158,10 @@ TEST_F(FlightLoopTest, RealTimeModeRunsACycleOnEveryTick) {
 }
 
 TEST_F(FlightLoopTest, ReturnsOnAStopRequestAndAtTheCycleLimit) {
-  write_blob(blob_.bytes);
+  files_.write_blob(blob_.bytes);
   std::atomic<bool> stop{false};
   options_.stop = &stop;
-  ASSERT_TRUE(driver_.start(*core_, options_));
+  ASSERT_TRUE(driver_.start(core_, options_));
   answer();
   stop = true;
   EXPECT_EQ(driver_.join(), LoopExit::kStopRequested);
@@ -201,13 +170,13 @@ TEST_F(FlightLoopTest, ReturnsOnAStopRequestAndAtTheCycleLimit) {
   options_.stop = nullptr;
   options_.max_cycles = 3;
   options_.core.timing = TimingMode::kRealtime;
-  ASSERT_TRUE(limited.start(*core_, options_));
+  ASSERT_TRUE(limited.start(core_, options_));
   std::array<can::Frame, testing::kMaxAnswerFrames> frames{};
   for (int i = 0; i < 3; ++i) {
     EXPECT_GT(limited.receive_answer(frames), 0U);
   }
   EXPECT_EQ(limited.join(), LoopExit::kCycleLimit);
-  EXPECT_EQ(core_->status().cycle, 3U);
+  EXPECT_EQ(core_.status().cycle, 3U);
 }
 
 TEST_F(FlightLoopTest, RefusesIncompleteOptions) {
@@ -215,13 +184,13 @@ TEST_F(FlightLoopTest, RefusesIncompleteOptions) {
   bad.kernel = nullptr;
   platform::UnixTransport a;
   platform::UnixTransport b;
-  EXPECT_EQ(platform::run_flight_loop(a, *core_, bad), LoopExit::kBadOptions);
+  EXPECT_EQ(platform::run_flight_loop(a, core_, bad), LoopExit::kBadOptions);
   bad = options_;
   bad.core.degraded_hold_cycles = 0;
-  EXPECT_EQ(platform::run_flight_loop(a, *core_, bad), LoopExit::kBadOptions);
+  EXPECT_EQ(platform::run_flight_loop(a, core_, bad), LoopExit::kBadOptions);
   bad = options_;
-  bad.blob_buffer = std::span(buffer_).subspan(1);  // not 8-byte aligned
-  EXPECT_EQ(platform::run_flight_loop(a, *core_, bad), LoopExit::kBadOptions);
+  bad.blob_buffer = std::span(storage_.blob_buffer).subspan(1);  // not 8-byte aligned
+  EXPECT_EQ(platform::run_flight_loop(a, core_, bad), LoopExit::kBadOptions);
 }
 
 TEST(FlightLoop, TheBlobBufferHoldsTheLargestBlob) {

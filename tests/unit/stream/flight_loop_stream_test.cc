@@ -4,13 +4,9 @@
 // encounters: open loop, the per-cycle trace byte for byte (`acas eval --open-loop --trace`);
 // closed loop, every outcome and the metrics (fly_encounters with blob_policy).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
-#include <filesystem>
-#include <fstream>
-#include <memory>
 #include <numeric>
 #include <thread>
 
@@ -25,70 +21,52 @@
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/platform/linux/flight_loop.h"
 #include "runtime/platform/linux/unix_transport.h"
+#include "tests/unit/fc/fc_test_support.h"
+#include "tests/unit/fc/loop_setup.h"
 
 namespace acas::offline {
 namespace {
 
-const mlp::KernelOps& best_kernel() {
-  const mlp::KernelOps* ops = nullptr;
-  EXPECT_EQ(mlp::select_kernel(nullptr, mlp::detect_cpu_features(), &ops),
-            mlp::DispatchStatus::kOk);
-  return *ops;
+using fc::testing::best_kernel;
+
+// A small network that alerts, quantized on what it meets in flight, signed.
+std::vector<std::uint8_t> signed_network(const std::vector<Encounter>& set, const SigningKey& key) {
+  TrainConfig c;
+  c.hidden = {32, 32};
+  c.seed = 11;
+  const FloatMlp net = initial_network(c);
+  FlyOptions options;
+  options.threads = 1;
+  const Eigen::MatrixXf calibration = collect_observations(set, float_policy(net), options, 20);
+  const QuantizedModel quantized = quantize(net, calibration, {});
+  BlobContents contents;
+  contents.model = &quantized;
+  contents.golden_inputs.assign(calibration.data(), calibration.data() + 4 * calibration.rows());
+  contents.manifest_json = R"({"test":"flight_loop_stream_test"})";
+  return write_blob(contents, key);
 }
 
-// A small network that alerts, quantized on what it meets in flight and signed, on disk.
-class SignedBlob {
- public:
-  explicit SignedBlob(const std::vector<Encounter>& set) {
-    TrainConfig c;
-    c.hidden = {32, 32};
-    c.seed = 11;
-    const FloatMlp net = initial_network(c);
-    FlyOptions options;
-    options.threads = 1;
-    const Eigen::MatrixXf calibration = collect_observations(set, float_policy(net), options, 20);
-    const QuantizedModel quantized = quantize(net, calibration, {});
-    BlobContents contents;
-    contents.model = &quantized;
-    contents.golden_inputs.assign(calibration.data(), calibration.data() + 4 * calibration.rows());
-    contents.manifest_json = R"({"test":"flight_loop_stream_test"})";
-    key = generate_signing_key();
-    bytes = write_blob(contents, key);
-    dir = std::filesystem::temp_directory_path() /
-          ("flight_loop_stream_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    std::ofstream(blob_path(), std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()),
-               static_cast<std::streamsize>(bytes.size()));
-    write_key_files(key, dir / "signer");
+// That blob on disk, where acas-fc reads it.
+struct SignedBlob {
+  explicit SignedBlob(const std::vector<Encounter>& set)
+      : bytes(signed_network(set, key)), files(key) {
+    files.write_blob(bytes);
   }
-  ~SignedBlob() { std::filesystem::remove_all(dir); }
-  SignedBlob(const SignedBlob&) = delete;
-  SignedBlob& operator=(const SignedBlob&) = delete;
 
-  std::string blob_path() const { return (dir / "policy.blob").string(); }
-  std::string pubkey_path() const { return (dir / "signer.pub").string(); }
-
-  SigningKey key;
+  SigningKey key = generate_signing_key();
   std::vector<std::uint8_t> bytes;
-  std::filesystem::path dir;
+  fc::testing::BlobFiles files;
 };
 
-// acas-fc --mode sync in a thread on one end of the pair; its storage as the binary's, on the heap.
+// acas-fc --mode sync in a thread on one end of the pair, with the binary's start-up storage.
 class FlightComputerThread {
  public:
-  FlightComputerThread(platform::UnixTransport& end, const SignedBlob& blob) : end_(end) {
-    blob_path_ = blob.blob_path();
-    pubkey_path_ = blob.pubkey_path();
-    options_.core.timing = fc::TimingMode::kSync;
-    options_.blob_path = blob_path_.c_str();
-    options_.pubkey_path = pubkey_path_.c_str();
-    options_.kernel = &best_kernel();
-    options_.blob_buffer = std::span(blob_buffer_->data(), blob_buffer_->size());
-    options_.arena = std::span(arena_->data(), arena_->size());
-    options_.stop = &stop_;
-    options_.log_fd = -1;
-    thread_ = std::thread([this] { exit_ = platform::run_flight_loop(end_, *core_, options_); });
+  FlightComputerThread(platform::UnixTransport& end, const SignedBlob& blob)
+      : end_(end), storage_(blob.files, best_kernel()) {
+    storage_.options.stop = &stop_;
+    storage_.options.log_fd = -1;
+    thread_ = std::thread(
+        [this] { exit_ = platform::run_flight_loop(end_, *storage_.core, storage_.options); });
   }
   ~FlightComputerThread() {
     stop_ = true;
@@ -98,15 +76,8 @@ class FlightComputerThread {
   FlightComputerThread& operator=(const FlightComputerThread&) = delete;
 
  private:
-  struct alignas(64) BlobBuffer : std::array<std::uint8_t, platform::kMaxBlobBytes> {};
-  struct alignas(64) Arena : std::array<std::byte, config::kArenaBytes> {};
-
   platform::UnixTransport& end_;
-  std::string blob_path_, pubkey_path_;
-  std::unique_ptr<BlobBuffer> blob_buffer_ = std::make_unique<BlobBuffer>();
-  std::unique_ptr<Arena> arena_ = std::make_unique<Arena>();
-  std::unique_ptr<fc::FlightCore> core_ = std::make_unique<fc::FlightCore>();
-  platform::FlightLoopOptions options_;
+  fc::testing::LoopStorage storage_;
   std::atomic<bool> stop_{false};
   platform::LoopExit exit_ = platform::LoopExit::kStopRequested;
   std::thread thread_;
