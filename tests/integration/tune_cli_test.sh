@@ -11,16 +11,8 @@ work=$(mktemp -d)
 trap 'rm -rf "${work}"' EXIT
 fail() { echo "tune_cli_test: $*" >&2; exit 1; }
 
-cat > "${work}/train.json" <<'JSON'
-{
-  "seed": 3, "total_steps": 3000, "environments": 8, "threads": 1,
-  "network": {"hidden": [16, 16]},
-  "dqn": {"batch_size": 32, "replay_capacity": 5000, "warmup_steps": 500},
-  "exploration": {"decay_steps": 2000},
-  "logging": {"log_every_steps": 500, "checkpoint_every_steps": 500},
-  "evaluation": {"every_steps": 0, "encounters": 20}
-}
-JSON
+# The tiny training run every tuning test trains (seconds each).
+cp "$(dirname "$0")/../data/tune/train-tiny.json" "${work}/train.json"
 cat > "${work}/tune.json" <<'JSON'
 {
   "seed": 5, "training": "train.json",

@@ -87,16 +87,8 @@ for _ in $(seq 1 300); do
 done
 sinfo -h -o %T | grep -q idle || fail "the node did not come up idle: $(sinfo 2>&1)"
 
-cat > "${work}/train.json" <<'JSON'
-{
-  "seed": 3, "total_steps": 2000, "environments": 8, "threads": 1,
-  "network": {"hidden": [16, 16]},
-  "dqn": {"batch_size": 32, "replay_capacity": 5000, "warmup_steps": 500},
-  "exploration": {"decay_steps": 1500},
-  "logging": {"log_every_steps": 500, "checkpoint_every_steps": 500},
-  "evaluation": {"every_steps": 0, "encounters": 20}
-}
-JSON
+# The tiny training run every tuning test trains (seconds each).
+cp "$(dirname "$0")/../data/tune/train-tiny.json" "${work}/train.json"
 write_config() {  # EXECUTOR_JSON FILE
   cat > "$2" <<JSON
 {
