@@ -48,6 +48,7 @@ TEST(GatesTest, ALimitOutsideZeroOneIsRefusedWithItsPointer) {
 
 TEST(GatesTest, EachGatePassesOrFailsOnItsMeasurement) {
   ExportGates g;
+  g.max_p_nmac = 0.002;
   g.max_p_reversal = 0.01;
   const std::vector<GateResult> pass =
       check_gates(g, {metrics_with(0.001, 0.2, 0.005), 0.999, false});
