@@ -45,20 +45,23 @@ step "an evaluation set as the paper builds it: half with an NMAC if the ownship
 step "what the set holds" "${acas}" encounters info "${out}/eval.enc"
 if [ -n "${shipped}" ]; then
   model=models/reference.fmlp
-  step "the shipped reference model (its manifest: models/reference.json)" "${acas}" blob inspect \
-    models/reference.blob
+  cp models/reference.blob "${out}/policy.blob"
+  cp models/reference.pub "${out}/policy.pub"
+  step "the shipped reference model: the reward-tuning study's certified winner (models/README.md)" \
+    "${acas}" blob inspect "${out}/policy.blob"
 else
   model="${out}/run/model.fmlp"
   step "train the small preset by double DQN (25 -> 3 x 64 -> 9, about a minute on 2 cores)" \
     "${acas}" train --config configs/train-small.json -o "${out}/run"
+  step "closed-loop evaluation through the int8 runtime engine, beside the unequipped ownship" \
+    "${acas}" eval --model "${model}" --encounters "${out}/eval.enc" --json "${out}/eval.json"
+  step "export the policy as a signed blob, calibrated on observations in flight" \
+    "${acas}" export --model "${model}" --key "${out}/demo-signer.key" \
+    --calibration-encounters "${out}/eval.enc" -o "${out}/policy.blob"
+  cp "${out}/demo-signer.pub" "${out}/policy.pub"
 fi
-step "closed-loop evaluation through the int8 runtime engine, beside the unequipped ownship" \
-  "${acas}" eval --model "${model}" --encounters "${out}/eval.enc" --json "${out}/eval.json"
-step "export the policy as a signed blob, calibrated on observations in flight" \
-  "${acas}" export --model "${model}" --key "${out}/demo-signer.key" \
-  --calibration-encounters "${out}/eval.enc" -o "${out}/policy.blob"
 step "evaluate the blob exactly as the flight computer loads it (verified, golden vectors run)" \
-  "${acas}" eval --model "${out}/policy.blob" --pubkey "${out}/demo-signer.pub" --encounters "${out}/eval.enc"
+  "${acas}" eval --model "${out}/policy.blob" --pubkey "${out}/policy.pub" --encounters "${out}/eval.enc"
 if "${acas}" plot --help >/dev/null 2>&1; then
   step "the policy: chosen advisory for each intruder position, head-on" "${acas}" plot policy \
     --model "${model}" -o "${out}/policy.png"
@@ -72,14 +75,14 @@ fi
 step "encounters to stream to the flight computer" "${acas}" encounters generate --count 16 \
   --nominal-nmac-fraction 0.5 --seed 11 -o "${out}/stream.enc"
 step "the offline evaluator on the same encounters, for comparison" "${acas}" eval \
-  --model "${out}/policy.blob" --pubkey "${out}/demo-signer.pub" --encounters "${out}/stream.enc" \
+  --model "${out}/policy.blob" --pubkey "${out}/policy.pub" --encounters "${out}/stream.enc" \
   --json "${out}/stream-offline.json"
 step "boot the flight computer (aarch64, Linux, vcan0), arm the blob, stream the tracks over vcan0" \
   bash tools/fce/fce.sh run --image build/aarch64/fce --script tools/demo/flight_computer.sh \
   --out "${out}/board" --timeout 900 --live \
   --put "${board_fc}" --put "${board_acas}" \
   --put "${out}/policy.blob:/guest/data/policy.blob" \
-  --put "${out}/demo-signer.pub:/guest/data/signer.pub" \
+  --put "${out}/policy.pub:/guest/data/signer.pub" \
   --put "${out}/stream.enc:/guest/data/stream.enc"
 printf '\n== the flight computer over vcan0 against the offline evaluator, same blob and encounters\n'
 python3 - "${out}/board/report.json" "${out}/stream-offline.json" <<'PY'
