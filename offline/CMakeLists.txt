@@ -2,6 +2,7 @@
 add_subdirectory(common)
 add_subdirectory(config)
 add_subdirectory(model)
+add_subdirectory(gemm)
 add_subdirectory(quantize)
 add_subdirectory(nnet)
 add_subdirectory(export)

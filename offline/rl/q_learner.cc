@@ -69,8 +69,8 @@ QLearner::QLearner(FloatMlp online, const LearnerConfig& config)
   g_b_ = m_b_;
 }
 
-void QLearner::forward(const FloatMlp& net, const Eigen::MatrixXf& input,
-                       std::vector<Eigen::MatrixXf>& acts) {
+void QLearner::forward(const FloatMlp& net, const std::vector<gemm::PackedA>& packed,
+                       const Eigen::MatrixXf& input, std::vector<Eigen::MatrixXf>& acts) {
   const std::size_t n = net.num_layers();
   acts.resize(n + 1);
   acts[0] = net.normalize(input);
@@ -83,10 +83,17 @@ void QLearner::forward(const FloatMlp& net, const Eigen::MatrixXf& input,
     const auto [begin, end] = share(input.cols(), w, workers);
     for (std::size_t l = 0; l < n; ++l) {
       const DenseLayer& layer = net.layers()[l];
+      const bool hidden = l + 1 < n;
+      const auto in = acts[l].middleCols(begin, end - begin);
       auto out = acts[l + 1].middleCols(begin, end - begin);
-      out.noalias() = layer.weights * acts[l].middleCols(begin, end - begin);
+      if (in_bf16(l)) {
+        gemm::multiply(packed[l], gemm::const_view(in), gemm::view(out),
+                       {layer.bias.data(), hidden}, workspaces_[static_cast<std::size_t>(w)]);
+        continue;
+      }
+      out.noalias() = layer.weights * in;
       // Bias and ReLU in one pass over the product: the same two roundings as one after the other.
-      if (l + 1 < n) {
+      if (hidden) {
         out = (out.colwise() + layer.bias).cwiseMax(0.0F);
       } else {
         out.colwise() += layer.bias;
@@ -95,16 +102,50 @@ void QLearner::forward(const FloatMlp& net, const Eigen::MatrixXf& input,
   });
 }
 
+void QLearner::pack_weights(int threads) {
+  const std::size_t n = online_.num_layers();
+  online_w_.resize(n);
+  online_wt_.resize(n);
+  target_w_.resize(n);
+  const bool target = !target_packed_;
+  // The operands are dealt round-robin to the workers; each is packed by exactly one.
+  for_each_worker(threads, [&](int w, int workers) {
+    int item = 0;
+    auto mine = [&] { return item++ % workers == w; };
+    for (std::size_t l = 0; l < n; ++l) {
+      if (!in_bf16(l)) {
+        continue;
+      }
+      const gemm::ConstView weights = gemm::const_view(online_.layers()[l].weights);
+      if (mine()) {
+        online_w_[l].pack(weights);
+      }
+      if (mine()) {
+        online_wt_[l].pack(weights.transposed());
+      }
+      if (target && mine()) {
+        target_w_[l].pack(gemm::const_view(target_.layers()[l].weights));
+      }
+    }
+  });
+  target_packed_ = true;
+}
+
 UpdateStats QLearner::update(const Minibatch& batch) {
   const Eigen::Index b = batch.obs.cols();
   const std::size_t layers = online_.num_layers();
+  const int threads = Eigen::nbThreads();
+  workspaces_.resize(std::max(workspaces_.size(), static_cast<std::size_t>(threads)));
+  if (config_.precision == Precision::kBf16) {
+    pack_weights(threads);
+  }
   // One pass of the online network over s and s' together: one product of twice the width is
   // faster than two, and the gradient only reads the first b columns.
   both_.resize(batch.obs.rows(), 2 * b);
   both_.leftCols(b) = batch.obs;
   both_.rightCols(b) = batch.next_obs;
-  forward(online_, both_, acts_);
-  forward(target_, batch.next_obs, target_acts_);
+  forward(online_, online_w_, both_, acts_);
+  forward(target_, target_w_, batch.next_obs, target_acts_);
   const Eigen::MatrixXf& q = acts_[layers];
   const Eigen::MatrixXf& q_target = target_acts_[layers];
 
@@ -132,23 +173,38 @@ UpdateStats QLearner::update(const Minibatch& batch) {
   stats.mean_q /= static_cast<double>(b);
 
   double norm2 = 0.0;
-  const int threads = Eigen::nbThreads();
   for (std::size_t l = layers; l-- > 0;) {
     const auto input = acts_[l].leftCols(b);
     const Eigen::MatrixXf& weights = online_.layers()[l].weights;
     if (l > 0) {
       grad_prev_.resize(weights.cols(), b);
     }
+    const bool bf16 = in_bf16(l);
+    if (bf16) {
+      grad_packed_.pack(gemm::const_view(grad_));
+    }
     // dW is cut along its columns (this layer's inputs), dX along the batch; both only read
     // grad_, and the next layer's gradient goes to grad_prev_, so no worker waits on another.
     for_each_worker(threads, [&](int w, int workers) {
+      gemm::Workspace& workspace = workspaces_[static_cast<std::size_t>(w)];
       const auto [in_begin, in_end] = share(weights.cols(), w, workers);
-      g_w_[l].middleCols(in_begin, in_end - in_begin).noalias() =
-          grad_ * input.middleRows(in_begin, in_end - in_begin).transpose();
+      auto g_w = g_w_[l].middleCols(in_begin, in_end - in_begin);
+      const auto x = input.middleRows(in_begin, in_end - in_begin);
+      if (bf16) {
+        gemm::multiply(grad_packed_, gemm::const_view(x).transposed(), gemm::view(g_w), {},
+                       workspace);
+      } else {
+        g_w.noalias() = grad_ * x.transpose();
+      }
       if (l > 0) {
         const auto [begin, end] = share(b, w, workers);
         auto prev = grad_prev_.middleCols(begin, end - begin);
-        prev.noalias() = weights.transpose() * grad_.middleCols(begin, end - begin);
+        const auto g = grad_.middleCols(begin, end - begin);
+        if (bf16) {
+          gemm::multiply(online_wt_[l], gemm::const_view(g), gemm::view(prev), {}, workspace);
+        } else {
+          prev.noalias() = weights.transpose() * g;
+        }
         prev = (input.middleCols(begin, end - begin).array() > 0.0F).select(prev, 0.0F);
       }
     });
@@ -168,6 +224,7 @@ UpdateStats QLearner::update(const Minibatch& batch) {
   if (config_.target_update == TargetUpdate::kPeriod) {
     if (updates_ % config_.target_period == 0) {
       target_ = online_;
+      target_packed_ = false;
     }
   } else {
     const auto tau = static_cast<float>(config_.polyak_tau);
@@ -177,6 +234,7 @@ UpdateStats QLearner::update(const Minibatch& batch) {
       t.weights = (1.0F - tau) * t.weights + tau * o.weights;
       t.bias = (1.0F - tau) * t.bias + tau * o.bias;
     }
+    target_packed_ = false;
   }
   return stats;
 }
@@ -244,6 +302,7 @@ void QLearner::restore(State s) {
   m_b_ = std::move(s.m_b);
   v_b_ = std::move(s.v_b);
   updates_ = s.updates;
+  target_packed_ = false;
 }
 
 }  // namespace acas::offline

@@ -8,12 +8,17 @@
 #include <cstdint>
 #include <vector>
 
+#include "offline/gemm/bf16_gemm.h"
 #include "offline/model/float_mlp.h"
 
 namespace acas::offline {
 
 enum class Loss : std::uint8_t { kHuber, kMse };
 enum class TargetUpdate : std::uint8_t { kPeriod, kPolyak };
+// The matrix products' arithmetic. kBf16 rounds both operands of every product to bfloat16 and
+// sums in fp32 (offline/gemm), twice fp32's multiply-adds per cycle on CPUs with AVX512_BF16;
+// weights, gradients' sums, the loss and Adam stay fp32 either way.
+enum class Precision : std::uint8_t { kFp32, kBf16 };
 
 struct LearnerConfig {
   double gamma = 0.99;
@@ -27,6 +32,7 @@ struct LearnerConfig {
   TargetUpdate target_update = TargetUpdate::kPeriod;
   std::uint64_t target_period = 2000;  // updates between hard copies
   double polyak_tau = 0.005;           // per update, for kPolyak
+  Precision precision = Precision::kFp32;
 };
 
 // A minibatch: obs and next_obs are features x batch (physical units, as the observation
@@ -68,9 +74,18 @@ class QLearner {
   void restore(State state);  // throws std::invalid_argument if shapes disagree
 
  private:
-  // Writes every layer's output into acts (acts[0] = normalised input), returns the last.
-  static void forward(const FloatMlp& net, const Eigen::MatrixXf& input,
-                      std::vector<Eigen::MatrixXf>& acts);
+  // Writes every layer's output into acts (acts[0] = normalised input). In kBf16, `packed`
+  // holds net's weights as gemm operands.
+  void forward(const FloatMlp& net, const std::vector<gemm::PackedA>& packed,
+               const Eigen::MatrixXf& input, std::vector<Eigen::MatrixXf>& acts);
+  // kBf16 runs the products of the hidden-to-hidden layers in bf16 (99 % of the multiply-adds
+  // on the paper's network); the input layer's (the observation's precision) and the output
+  // layer's (the Q-values, whose small differences pick the action) stay fp32.
+  bool in_bf16(std::size_t layer) const {
+    return config_.precision == Precision::kBf16 && layer > 0 && layer + 1 < online_.num_layers();
+  }
+  // kBf16: rounds and packs the weights the update multiplies by, spread over the workers.
+  void pack_weights(int threads);
   void apply_adam(double clip_scale);
 
   FloatMlp online_;
@@ -83,6 +98,12 @@ class QLearner {
   Eigen::MatrixXf both_;  // [obs | next_obs]
   std::vector<Eigen::MatrixXf> acts_, target_acts_;
   Eigen::MatrixXf grad_, grad_prev_;
+  // kBf16 operands: online W (forward), online W^T (the gradient's way back), target W (packed
+  // again only after the target changes) and the output gradient of the layer at hand (dW).
+  std::vector<gemm::PackedA> online_w_, online_wt_, target_w_;
+  bool target_packed_ = false;
+  gemm::PackedA grad_packed_;
+  std::vector<gemm::Workspace> workspaces_;  // one per worker
 };
 
 }  // namespace acas::offline

@@ -45,6 +45,9 @@ TrainConfig train_config_from_json(const json& document, const std::string& sour
     c.learner.loss = dqn.at("loss") == "mse" ? Loss::kMse : Loss::kHuber;
   }
   read_if_present(dqn, "huber_delta", c.learner.huber_delta);
+  if (dqn.contains("precision")) {
+    c.learner.precision = dqn.at("precision") == "bf16" ? Precision::kBf16 : Precision::kFp32;
+  }
   read_if_present(dqn, "grad_clip_norm", c.learner.grad_clip_norm);
   const json& adam = section(dqn, "adam");
   read_if_present(adam, "beta1", c.learner.adam_beta1);
@@ -119,6 +122,7 @@ json to_json(const TrainConfig& c) {
         {"loss", l.loss == Loss::kMse ? "mse" : "huber"},
         {"huber_delta", l.huber_delta},
         {"grad_clip_norm", l.grad_clip_norm},
+        {"precision", l.precision == Precision::kBf16 ? "bf16" : "fp32"},
         {"adam", {{"beta1", l.adam_beta1}, {"beta2", l.adam_beta2}, {"epsilon", l.adam_epsilon}}},
         {"target",
          {{"mode", l.target_update == TargetUpdate::kPolyak ? "polyak" : "period"},

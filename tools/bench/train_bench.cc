@@ -2,7 +2,8 @@
 // 25 -> 7 x 512 -> 9, batch 256: one `train/update` iteration is one whole QLearner::update
 // (online forward on [s | s'], target forward on s', backward, clipping, Adam, target update).
 // items_per_second = updates per second, in wall time (the products run on Eigen's OpenMP
-// threads, so CPU time would count both cores). The argument is Eigen's thread count.
+// threads, so CPU time would count both cores). The arguments are Eigen's thread count and the
+// products' precision (0 fp32, 1 bf16 operands with fp32 sums: LearnerConfig::precision).
 //
 // tools/bench/train_vs_torch.sh runs this beside tools/bench/torch_dqn_bench.py (the same update
 // in PyTorch) and prints the ratio.
@@ -33,10 +34,12 @@ constexpr std::size_t kHiddenLayers = 7;
 constexpr std::uint16_t kHiddenWidth = 512;
 constexpr std::uint64_t kSeed = 20240611;
 
-acas::offline::TrainConfig paper_config() {
+acas::offline::TrainConfig paper_config(std::int64_t bf16) {
   acas::offline::TrainConfig config;
   config.hidden = std::vector<std::uint16_t>(kHiddenLayers, kHiddenWidth);
   config.batch_size = kBatch;
+  config.learner.precision =
+      bf16 != 0 ? acas::offline::Precision::kBf16 : acas::offline::Precision::kFp32;
   return config;
 }
 
@@ -71,7 +74,7 @@ Minibatch random_minibatch(std::size_t batch, std::uint64_t seed) {
 
 void bm_update(benchmark::State& state) {
   Eigen::setNbThreads(static_cast<int>(state.range(0)));
-  const acas::offline::TrainConfig config = paper_config();
+  const acas::offline::TrainConfig config = paper_config(state.range(1));
   QLearner learner(acas::offline::initial_network(config), config.learner);
   const Minibatch batch = random_minibatch(kBatch, kSeed);
   // The first updates size the scratch buffers; what is timed is the steady state.
@@ -83,14 +86,15 @@ void bm_update(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["eigen_threads"] = static_cast<double>(Eigen::nbThreads());
+  state.counters["bf16"] = static_cast<double>(state.range(1));
 }
 
 // CRC-32C of the online network after a few updates on distinct minibatches: a change to
 // q_learner.cc that is meant to be a pure speed-up must leave it as it was (on the same machine),
 // and the 1- and 2-thread values must agree.
-std::string fingerprint(int threads) {
+std::string fingerprint(int threads, std::int64_t bf16) {
   Eigen::setNbThreads(threads);
-  const acas::offline::TrainConfig config = paper_config();
+  const acas::offline::TrainConfig config = paper_config(bf16);
   QLearner learner(acas::offline::initial_network(config), config.learner);
   for (std::uint64_t i = 0; i < 10; ++i) {
     learner.update(random_minibatch(kBatch, kSeed + 1 + i));
@@ -107,16 +111,20 @@ std::string fingerprint(int threads) {
 
 int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("train/update", bm_update)
-      ->ArgName("threads")
-      ->Arg(1)
-      ->Arg(2)
+      ->ArgNames({"threads", "bf16"})
+      ->ArgsProduct({{1, 2}, {0, 1}})
       ->UseRealTime()
       ->Unit(benchmark::kMillisecond);
   benchmark::AddCustomContext("batch", std::to_string(kBatch));
   benchmark::AddCustomContext("network", "25 -> 7 x 512 -> 9");
   benchmark::AddCustomContext("eigen_simd", Eigen::SimdInstructionSetsInUse());
-  benchmark::AddCustomContext("online_crc32c_after_10_updates",
-                              "1 thread " + fingerprint(1) + ", 2 threads " + fingerprint(2));
+  benchmark::AddCustomContext(
+      "bf16_kernel", acas::offline::gemm::kernel_name(acas::offline::gemm::built_kernel()));
+  for (const std::int64_t bf16 : {0, 1}) {
+    benchmark::AddCustomContext(
+        bf16 != 0 ? "online_crc32c_after_10_updates_bf16" : "online_crc32c_after_10_updates_fp32",
+        "1 thread " + fingerprint(1, bf16) + ", 2 threads " + fingerprint(2, bf16));
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) {
     return 1;

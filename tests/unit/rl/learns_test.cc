@@ -1,5 +1,6 @@
 // "It learns": the small preset, trained from scratch, flown through the int8 runtime engine on
-// a held-out set, has far fewer NMACs than the unequipped ownship.
+// a held-out set, has far fewer NMACs than the unequipped ownship; with fp32 products and with
+// the mixed-precision (bf16) ones.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -14,11 +15,15 @@
 namespace acas::offline {
 namespace {
 
-TEST(SmallPreset, TrainedPolicyIsFarSaferThanUnequipped) {
+class SmallPreset : public ::testing::TestWithParam<Precision> {};
+
+TEST_P(SmallPreset, TrainedPolicyIsFarSaferThanUnequipped) {
   TrainConfig config =
       train_config_from_json(load_json_config(ACAS_SMALL_PRESET, train_config_schema()), "preset");
   config.threads = 2;
-  const auto dir = std::filesystem::temp_directory_path() / "acas_learns_test";
+  config.learner.precision = GetParam();
+  const auto dir = std::filesystem::temp_directory_path() /
+                   (GetParam() == Precision::kBf16 ? "acas_learns_test_bf16" : "acas_learns_test");
   std::filesystem::remove_all(dir);
   Trainer trainer(config, dir);
   ASSERT_TRUE(trainer.run({}));
@@ -53,6 +58,12 @@ TEST(SmallPreset, TrainedPolicyIsFarSaferThanUnequipped) {
   EXPECT_LT(int8.p[kNmac].hi, base / 5.0);
   EXPECT_LT(fp.p[kNmac].hi, base / 5.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Precisions, SmallPreset,
+                         ::testing::Values(Precision::kFp32, Precision::kBf16),
+                         [](const auto& info) {
+                           return info.param == Precision::kBf16 ? "bf16" : "fp32";
+                         });
 
 }  // namespace
 }  // namespace acas::offline
