@@ -8,6 +8,7 @@
 #include "offline/common/progress.h"
 #include "offline/config/json_schema.h"
 #include "offline/export/exporter.h"
+#include "offline/gemm/bf16_gemm.h"
 #include "offline/rl/trainer.h"
 #include "offline/sim/uniform_generator.h"
 #include "tools/acas/cli_support.h"
@@ -71,6 +72,13 @@ void run_train(const TrainArgs& a) {
   offline::TrainConfig config = offline::train_config_from_json(document, a.config);
   if (a.threads >= 0) {
     config.threads = static_cast<unsigned>(a.threads);
+  }
+  if (config.learner.precision == offline::Precision::kBf16 &&
+      offline::gemm::built_kernel() == offline::gemm::Kernel::kReference) {
+    std::cerr << "acas train: " << a.config
+              << ": dqn.precision is bf16, but this build has no AVX512_BF16 kernel: the portable "
+                 "one gives the same bits far slower than fp32 (set dqn.precision to fp32, or "
+                 "build on a CPU with AVX512_BF16)\n";
   }
   offline::Trainer trainer(config, a.output);
   if (trainer.resumed()) {

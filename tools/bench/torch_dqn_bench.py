@@ -10,12 +10,17 @@ with beta 1 = Huber delta 1), backward, global-norm clipping at 10, Adam (lr 5e-
 --mode separate (default) runs s and s' as two forwards; --mode concat runs [s | s'] as one
 forward with grad, as ours does, which makes autograd carry the s' half through backward too
 (its gradient is zero, but the products still have twice the width), so it is slower for PyTorch.
---mode both times the two and reports each. Prints one JSON object on stdout.
+--mode both times the two and reports each. --precision bf16 runs the forwards under
+torch.autocast("cpu", dtype=torch.bfloat16), PyTorch's own mixed precision (its linear layers
+then multiply in bf16 through oneDNN, with fp32 master weights and Adam), the counterpart of
+train_bench's bf16 learner; --precision both times fp32 and bf16. Prints one JSON object on
+stdout.
 
 Run it with OPENBLAS_CORETYPE / OPENBLAS_L2_SIZE unset (tools/bench/train_vs_torch.sh does), so
 that OpenBLAS picks its kernels for this CPU itself.
 """
 import argparse
+import contextlib
 import json
 import os
 import platform
@@ -74,7 +79,7 @@ def random_batch(batch, gen):
 
 
 class Learner:
-    def __init__(self, mode, foreach, gamma=0.99, target_period=2000, clip=10.0):
+    def __init__(self, mode, foreach, precision, gamma=0.99, target_period=2000, clip=10.0):
         self.norm = Normalize()
         self.online = make_net()
         self.target = make_net()
@@ -84,12 +89,34 @@ class Learner:
         self.opt = torch.optim.Adam(self.online.parameters(), lr=5e-4, betas=(0.9, 0.999),
                                     eps=1e-8, foreach=foreach)
         self.mode = mode
+        self.precision = precision
         self.gamma = gamma
         self.target_period = target_period
         self.clip = clip
         self.updates = 0
 
+    def autocast(self):
+        if self.precision == "bf16":
+            return torch.autocast(device_type="cpu", dtype=torch.bfloat16)
+        return contextlib.nullcontext()
+
     def update(self, obs, next_obs, action, reward, done):
+        with self.autocast():
+            q, q_next = self.values(obs, next_obs)
+        y = reward + self.gamma * (1.0 - done) * q_next.float()
+        q_sa = q.float().gather(1, action.unsqueeze(1)).squeeze(1)
+        loss = F.smooth_l1_loss(q_sa, y, beta=1.0)
+        self.opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.online.parameters(), self.clip)
+        self.opt.step()
+        self.updates += 1
+        if self.updates % self.target_period == 0:
+            self.target.load_state_dict(self.online.state_dict())
+        return loss
+
+    def values(self, obs, next_obs):
+        """Q(s, .) with grad, and the double-DQN value of s' (no grad)."""
         b = obs.shape[0]
         if self.mode == "concat":
             q_both = self.online(self.norm(torch.cat([obs, next_obs], 0)))
@@ -101,23 +128,13 @@ class Learner:
                 best = self.online(self.norm(next_obs)).argmax(1, keepdim=True)
         with torch.no_grad():
             q_next = self.target(self.norm(next_obs)).gather(1, best).squeeze(1)
-            y = reward + self.gamma * (1.0 - done) * q_next
-        q_sa = q.gather(1, action.unsqueeze(1)).squeeze(1)
-        loss = F.smooth_l1_loss(q_sa, y, beta=1.0)
-        self.opt.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(self.online.parameters(), self.clip)
-        self.opt.step()
-        self.updates += 1
-        if self.updates % self.target_period == 0:
-            self.target.load_state_dict(self.online.state_dict())
-        return loss
+        return q, q_next
 
 
-def time_mode(mode, foreach, batch, warmup, updates, repetitions, seed):
+def time_mode(mode, foreach, precision, batch, warmup, updates, repetitions, seed):
     torch.manual_seed(seed)
     gen = torch.Generator().manual_seed(seed)
-    learner = Learner(mode, foreach)
+    learner = Learner(mode, foreach, precision)
     data = random_batch(batch, gen)
     for _ in range(warmup):
         learner.update(*data)
@@ -129,7 +146,7 @@ def time_mode(mode, foreach, batch, warmup, updates, repetitions, seed):
         loss.item()  # the CPU backend is synchronous; this only keeps the result alive
         rates.append(updates / (time.perf_counter() - start))
     rates.sort()
-    return {"mode": mode, "adam_foreach": foreach, "updates": updates,
+    return {"mode": mode, "adam_foreach": foreach, "precision": precision, "updates": updates,
             "repetitions": repetitions, "updates_per_s": rates,
             "median_updates_per_s": rates[len(rates) // 2]}
 
@@ -202,6 +219,7 @@ def main():
     parser.add_argument("--repetitions", type=int, default=5)
     parser.add_argument("--mode", choices=["separate", "concat", "both"], default="both")
     parser.add_argument("--adam-foreach", choices=["on", "off", "both"], default="both")
+    parser.add_argument("--precision", choices=["fp32", "bf16", "both"], default="fp32")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
 
@@ -209,8 +227,10 @@ def main():
     openblas_threads_set = set_openblas_threads(args.threads)
     modes = ["separate", "concat"] if args.mode == "both" else [args.mode]
     foreach = {"on": [True], "off": [False], "both": [False, True]}[args.adam_foreach]
-    results = [time_mode(m, f, args.batch, args.warmup, args.updates, args.repetitions, args.seed)
-               for m in modes for f in foreach]
+    precisions = ["fp32", "bf16"] if args.precision == "both" else [args.precision]
+    results = [time_mode(m, f, p, args.batch, args.warmup, args.updates, args.repetitions,
+                         args.seed)
+               for p in precisions for m in modes for f in foreach]
     best = max(results, key=lambda r: r["median_updates_per_s"])
     report = {
         "framework": "pytorch",

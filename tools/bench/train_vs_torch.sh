@@ -5,7 +5,9 @@
 #
 #   tools/bench/train_vs_torch.sh BUILD/tools/bench/train_bench [OUT_DIR]
 #
-# ROUNDS (default 3) rounds, each: ours at 1 and 2 threads, then PyTorch at 1 and 2 threads, so
+# ROUNDS (default 3) rounds, each: ours at 1 and 2 threads in both precisions (fp32 products,
+# and bf16 operands with fp32 sums: dqn.precision), then PyTorch at 1 and 2 threads in fp32 and
+# under its bf16 autocast, so
 # that a machine whose load drifts (a shared VM) moves both sides of a round alike. Each side
 # runs once with libgomp's default wait policy and once with OMP_WAIT_POLICY=PASSIVE (spinning
 # idle OpenMP workers cost a lot when the cores are shared, and in PyTorch they also spin against
@@ -27,7 +29,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 rounds=${ROUNDS:-3}
 min_time=${MIN_TIME:-3}
 python=${PYTHON:-/usr/bin/python3}
-torch_args=${TORCH_ARGS:---mode both --adam-foreach off --warmup 10 --updates 50 --repetitions 3}
+torch_args=${TORCH_ARGS:---mode both --adam-foreach off --precision both --warmup 10 --updates 50 --repetitions 3}
 # ATen's own element-wise kernels stop at AVX2 unless asked; ours are built with -march=native.
 capability=${TORCH_CPU_CAPABILITY:-avx512}
 
@@ -58,31 +60,43 @@ done
 import glob, json, os, statistics, sys
 
 out, rounds = sys.argv[1], int(sys.argv[2])
+# train_bench's second argument: the learner's products in fp32, or bf16 with fp32 sums.
+precisions = ("fp32", "bf16")
 summary = {"out_dir": out, "rounds": []}
 for r in range(1, rounds + 1):
     row = {"round": r}
     for path in glob.glob(os.path.join(out, f"ours_{r}_*.json")):
         policy = path.rsplit("_", 1)[1][:-5]
         for b in json.load(open(path))["benchmarks"]:
-            t = int(b["eigen_threads"])
-            if b["items_per_second"] > row.get(f"ours_t{t}", 0):
-                row[f"ours_t{t}"] = b["items_per_second"]
-                row[f"ours_t{t}_variant"] = f"wait={policy}"
+            key = f"ours_{precisions[int(b['bf16'])]}_t{int(b['eigen_threads'])}"
+            if b["items_per_second"] > row.get(key, 0):
+                row[key] = b["items_per_second"]
+                row[f"{key}_variant"] = f"wait={policy}"
     for t in (1, 2):
-        best = None
-        for path in glob.glob(os.path.join(out, f"torch_{r}_t{t}_*.json")):
-            policy = path.rsplit("_", 1)[1][:-5]
-            for res in json.load(open(path))["results"]:
-                v = res["median_updates_per_s"]
-                if best is None or v > best[0]:
-                    best = (v, f"{res['mode']}, foreach={res['adam_foreach']}, wait={policy}")
-        row[f"torch_t{t}"], row[f"torch_t{t}_variant"] = best
-        row[f"ratio_t{t}"] = row[f"ours_t{t}"] / row[f"torch_t{t}"]
+        for tp in precisions:
+            best = None
+            for path in glob.glob(os.path.join(out, f"torch_{r}_t{t}_*.json")):
+                policy = path.rsplit("_", 1)[1][:-5]
+                for res in json.load(open(path))["results"]:
+                    v = res["median_updates_per_s"]
+                    if res.get("precision", "fp32") == tp and (best is None or v > best[0]):
+                        best = (v, f"{res['mode']}, foreach={res['adam_foreach']}, wait={policy}")
+            if best is not None:
+                row[f"torch_{tp}_t{t}"], row[f"torch_{tp}_t{t}_variant"] = best
     summary["rounds"].append(row)
+# Each of ours against PyTorch in fp32 (the issue's comparison) and, where it was timed,
+# against PyTorch's own mixed precision (autocast to bf16).
+pairs = [(p, tp) for p in precisions for tp in precisions
+         if all(f"torch_{tp}_t1" in x for x in summary["rounds"])]
+for x in summary["rounds"]:
+    for t in (1, 2):
+        for p, tp in pairs:
+            x[f"ratio_{p}_vs_{tp}_t{t}"] = x[f"ours_{p}_t{t}"] / x[f"torch_{tp}_t{t}"]
 for t in (1, 2):
-    summary[f"median_ratio_t{t}"] = statistics.median(x[f"ratio_t{t}"] for x in summary["rounds"])
-    summary[f"median_ours_t{t}"] = statistics.median(x[f"ours_t{t}"] for x in summary["rounds"])
-    summary[f"median_torch_t{t}"] = statistics.median(x[f"torch_t{t}"] for x in summary["rounds"])
+    names = [f"ours_{p}_t{t}" for p in precisions] + [f"torch_{tp}_t{t}" for _, tp in pairs]
+    names += [f"ratio_{p}_vs_{tp}_t{t}" for p, tp in pairs]
+    for name in dict.fromkeys(names):
+        summary[f"median_{name}"] = statistics.median(x[name] for x in summary["rounds"])
 torch_meta = json.load(open(sorted(glob.glob(os.path.join(out, "torch_1_t1_*.json")))[0]))
 summary["torch_version"] = torch_meta["torch_version"]
 summary["torch_cpu_capability"] = next(
@@ -92,16 +106,20 @@ summary["torch_blas"] = {k: torch_meta["blas"].get(k) for k in
                          ("openblas_config", "openblas_corename", "mapped_libraries")}
 json.dump(summary, open(os.path.join(out, "summary.json"), "w"), indent=2)
 
-print(f"{'round':>5} {'threads':>7} {'ours upd/s':>11} {'torch upd/s':>12} {'ours/torch':>10}  "
-      "variants (ours; torch)")
+print(f"{'round':>5} {'threads':>7} {'ours':>5} {'ours upd/s':>11} {'torch':>5} "
+      f"{'torch upd/s':>12} {'ours/torch':>10}  variants (ours; torch)")
 for x in summary["rounds"]:
     for t in (1, 2):
-        print(f"{x['round']:>5} {t:>7} {x[f'ours_t{t}']:>11.2f} {x[f'torch_t{t}']:>12.2f} "
-              f"{x[f'ratio_t{t}']:>9.2f}x  {x[f'ours_t{t}_variant']}; {x[f'torch_t{t}_variant']}")
+        for p, tp in pairs:
+            print(f"{x['round']:>5} {t:>7} {p:>5} {x[f'ours_{p}_t{t}']:>11.2f} {tp:>5} "
+                  f"{x[f'torch_{tp}_t{t}']:>12.2f} {x[f'ratio_{p}_vs_{tp}_t{t}']:>9.2f}x  "
+                  f"{x[f'ours_{p}_t{t}_variant']}; {x[f'torch_{tp}_t{t}_variant']}")
 for t in (1, 2):
-    print(f"median over rounds, {t} thread(s): ours {summary[f'median_ours_t{t}']:.2f} upd/s, "
-          f"PyTorch {summary[f'median_torch_t{t}']:.2f} upd/s, ours/PyTorch "
-          f"{summary[f'median_ratio_t{t}']:.2f}x (goal >= 3x)")
+    for p, tp in pairs:
+        print(f"median over rounds, {t} thread(s): ours {p} "
+              f"{summary[f'median_ours_{p}_t{t}']:.2f} upd/s, PyTorch {tp} "
+              f"{summary[f'median_torch_{tp}_t{t}']:.2f} upd/s, ours/PyTorch "
+              f"{summary[f'median_ratio_{p}_vs_{tp}_t{t}']:.2f}x (goal >= 3x)")
 print(f"PyTorch {summary['torch_version']} (ATen {summary['torch_cpu_capability']}), BLAS: "
       f"{summary['torch_blas']['openblas_config']} (core {summary['torch_blas']['openblas_corename']}); "
       f"JSON in {out}")

@@ -32,12 +32,16 @@ TEST(TrainConfig, RoundTripsThroughJson) {
   c.hidden = {128, 32};
   c.learner.target_update = TargetUpdate::kPolyak;
   c.learner.loss = Loss::kMse;
+  c.learner.precision = Precision::kBf16;
   c.encounters.cpa_time_s = {20.0, 30.0};
   const TrainConfig back = train_config_from_json(to_json(c), "x");
   EXPECT_EQ(to_json(back), to_json(c));
   EXPECT_EQ(config_hash(back), config_hash(c));
   c.seed = 2;
   EXPECT_NE(config_hash(back), config_hash(c));
+  EXPECT_EQ(back.learner.precision, Precision::kBf16);
+  EXPECT_EQ(train_config_from_json(nlohmann::json::object(), "x").learner.precision,
+            Precision::kFp32);
 }
 
 TEST(TrainConfig, ErrorsNameTheFileAndThePlace) {
@@ -53,6 +57,8 @@ TEST(TrainConfig, ErrorsNameTheFileAndThePlace) {
   EXPECT_NE(e.find("/encounters"), std::string::npos) << e;
   e = error_of(R"({"exploration": {"epsilon_start": 0.1, "epsilon_end": 0.5}})");
   EXPECT_NE(e.find("/exploration"), std::string::npos) << e;
+  e = error_of(R"({"dqn": {"precision": "fp16"}})");
+  EXPECT_NE(e.find("/dqn/precision"), std::string::npos) << e;
   e = error_of(R"({"total_steps": "many"})");
   EXPECT_NE(e.find("/total_steps"), std::string::npos) << e;
 }
