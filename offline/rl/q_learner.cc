@@ -179,6 +179,7 @@ UpdateStats QLearner::update(const Minibatch& batch) {
     if (l > 0) {
       grad_prev_.resize(weights.cols(), b);
     }
+    column_norms_.resize(std::max(column_norms_.size(), weights.cols()));
     const bool bf16 = in_bf16(l);
     if (bf16) {
       grad_packed_.pack(gemm::const_view(grad_));
@@ -196,6 +197,12 @@ UpdateStats QLearner::update(const Minibatch& batch) {
       } else {
         g_w.noalias() = grad_ * x.transpose();
       }
+      // The norm's terms while the columns are still in cache, one per column, so the sum
+      // below adds the same values in the same order whatever the thread count.
+      column_norms_.segment(in_begin, in_end - in_begin) = g_w.colwise().squaredNorm().transpose();
+      const auto [row_begin, row_end] = share(grad_.rows(), w, workers);
+      g_b_[l].segment(row_begin, row_end - row_begin) =
+          grad_.middleRows(row_begin, row_end - row_begin).rowwise().sum();
       if (l > 0) {
         const auto [begin, end] = share(b, w, workers);
         auto prev = grad_prev_.middleCols(begin, end - begin);
@@ -208,8 +215,8 @@ UpdateStats QLearner::update(const Minibatch& batch) {
         prev = (input.middleCols(begin, end - begin).array() > 0.0F).select(prev, 0.0F);
       }
     });
-    g_b_[l] = grad_.rowwise().sum();
-    norm2 += g_w_[l].squaredNorm() + g_b_[l].squaredNorm();
+    norm2 += column_norms_.head(weights.cols()).cast<double>().sum() +
+             static_cast<double>(g_b_[l].squaredNorm());
     if (l > 0) {
       std::swap(grad_, grad_prev_);
     }

@@ -98,6 +98,7 @@ class QLearner {
   Eigen::MatrixXf both_;  // [obs | next_obs]
   std::vector<Eigen::MatrixXf> acts_, target_acts_;
   Eigen::MatrixXf grad_, grad_prev_;
+  Eigen::VectorXf column_norms_;  // squared norms of dW's columns, the gradient norm's terms
   // kBf16 operands: online W (forward), online W^T (the gradient's way back), target W (packed
   // again only after the target changes) and the output gradient of the layer at hand (dW).
   std::vector<gemm::PackedA> online_w_, online_wt_, target_w_;
