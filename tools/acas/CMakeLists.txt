@@ -1,12 +1,11 @@
-# The git commit recorded in blob manifests, as of configure time ("unknown" outside a checkout).
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  OUTPUT_VARIABLE ACAS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-  ERROR_QUIET RESULT_VARIABLE git_result)
-if(NOT git_result EQUAL 0)
-  set(ACAS_GIT_COMMIT unknown)
-endif()
-configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tools/acas/build_info.h @ONLY)
+# The git commit recorded in blob manifests, as of build time ("unknown" outside a checkout).
+set(ACAS_BUILD_INFO ${CMAKE_CURRENT_BINARY_DIR}/generated/tools/acas/build_info.h)
+add_custom_target(acas_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/build_info.h.in -DOUTPUT=${ACAS_BUILD_INFO}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake
+  BYPRODUCTS ${ACAS_BUILD_INFO}
+  COMMENT "Recording the git commit for blob manifests")
 
 add_executable(acas
   main.cc
@@ -22,6 +21,7 @@ target_include_directories(acas PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(acas PRIVATE acas_rl acas_eval acas_llcem acas_sim acas_config acas_export acas_quantize acas_nnet acas_model acas_blob
   acas_digest acas_offline_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 acas_project_target(acas)
+add_dependencies(acas acas_build_info)
 # `acas plot` exists only where cairo was found (offline/plot/CMakeLists.txt).
 if(TARGET acas_plot)
   target_sources(acas PRIVATE plot_command.cc)
