@@ -203,6 +203,21 @@ void Canvas::save() {
                                    reinterpret_cast<const std::byte*>(bytes.data()), bytes.size()));
 }
 
+void x_axis_title(Canvas& canvas, const Rect& area, std::string_view title, double size,
+                  double gap) {
+  canvas.text(area.x + area.w / 2.0, area.y + area.h + gap, title,
+              {.size = size, .colour = kInk, .h = HAlign::kCenter, .v = VAlign::kTop});
+}
+
+void y_axis_title(Canvas& canvas, const Rect& area, std::string_view title, double size) {
+  canvas.text(area.x - 62.0, area.y + area.h / 2.0, title,
+              {.size = size,
+               .colour = kInk,
+               .h = HAlign::kCenter,
+               .v = VAlign::kBottom,
+               .angle_deg = 90.0});
+}
+
 std::vector<double> nice_ticks(double lo, double hi, int target, double* step_out) {
   std::vector<double> ticks;
   if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi) || target < 1) {

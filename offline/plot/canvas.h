@@ -86,6 +86,12 @@ class Canvas {
   cairo_t* cr_ = nullptr;
 };
 
+// Axis titles outside a plot area: x centred `gap` px below it, y rotated 90 degrees, 62 px to its
+// left (clear of the widest tick labels the plots write).
+void x_axis_title(Canvas& canvas, const Rect& area, std::string_view title, double size,
+                  double gap = 30.0);
+void y_axis_title(Canvas& canvas, const Rect& area, std::string_view title, double size);
+
 // About `target` tick values covering [lo, hi] on steps of 1, 2 or 5 x 10^k; `step` receives
 // the step (for formatting).
 std::vector<double> nice_ticks(double lo, double hi, int target, double* step = nullptr);

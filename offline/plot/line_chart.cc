@@ -164,15 +164,9 @@ void draw_panel(Canvas& canvas, const Rect& area, const ChartPanel& panel, doubl
 
   canvas.text(area.x, area.y - 6.0, panel.title,
               {.size = 13.0, .colour = kInk, .bold = true, .v = VAlign::kBottom});
-  canvas.text(area.x - 62.0, area.y + area.h / 2.0, panel.y_label,
-              {.size = 12.0,
-               .colour = kInk,
-               .h = HAlign::kCenter,
-               .v = VAlign::kBottom,
-               .angle_deg = 90.0});
+  y_axis_title(canvas, area, panel.y_label, 12.0);
   if (x_labels) {
-    canvas.text(area.x + area.w / 2.0, area.y + area.h + 28.0, x_label,
-                {.size = 12.0, .colour = kInk, .h = HAlign::kCenter, .v = VAlign::kTop});
+    x_axis_title(canvas, area, x_label, 12.0, 28.0);
   }
 
   // Legend beside the panel, so it never hides data.

@@ -117,14 +117,8 @@ void draw_axes(Canvas& canvas, const PolicyGrid& grid, const Rect& area) {
     canvas.text(area.x - 8.0, py, tick_label(t, step), tick_y);
   }
   canvas.stroke_rect(area, kInk, 1.0);
-  canvas.text(area.x + area.w / 2.0, area.y + area.h + 30.0, "right (ft)",
-              {.size = 13.0, .colour = kInk, .h = HAlign::kCenter, .v = VAlign::kTop});
-  canvas.text(area.x - 62.0, area.y + area.h / 2.0, "ahead (ft)",
-              {.size = 13.0,
-               .colour = kInk,
-               .h = HAlign::kCenter,
-               .v = VAlign::kBottom,
-               .angle_deg = 90.0});
+  x_axis_title(canvas, area, "right (ft)", 13.0);
+  y_axis_title(canvas, area, "ahead (ft)", 13.0);
 }
 
 void draw_ownship(Canvas& canvas, const Rect& area) {

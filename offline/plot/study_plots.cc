@@ -157,14 +157,8 @@ std::filesystem::path metrics_plot(const tune::StudyReport& report,
                 {.size = 11.0, .colour = colour, .bold = is_best, .v = VAlign::kMiddle});
   }
   canvas.stroke_rect(area, kInk, 1.0);
-  canvas.text(area.x + area.w / 2.0, area.y + area.h + 30.0, "P(NMAC)",
-              {.size = 12.0, .colour = kInk, .h = HAlign::kCenter});
-  canvas.text(area.x - 62.0, area.y + area.h / 2.0, "P(Alert)",
-              {.size = 12.0,
-               .colour = kInk,
-               .h = HAlign::kCenter,
-               .v = VAlign::kBottom,
-               .angle_deg = 90.0});
+  x_axis_title(canvas, area, "P(NMAC)", 12.0);
+  y_axis_title(canvas, area, "P(Alert)", 12.0);
   canvas.save();
   return path;
 }
