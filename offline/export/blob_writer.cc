@@ -74,11 +74,12 @@ std::vector<std::uint8_t> write_blob(const BlobContents& contents, const Signing
   }
   header.input_scale = model.input_scale;
   header.key_id = blob::key_id(key.public_key);
+  header.precision = static_cast<std::uint8_t>(model.precision);
 
   std::array<std::uint8_t, blob::kHeaderBytes> probe{};
   blob::encode_header(header, probe);
   if (const auto status = blob::check_header(header, probe); status != blob::BlobStatus::kOk) {
-    throw std::invalid_argument(std::string("model does not fit blob format v1: ") +
+    throw std::invalid_argument(std::string("model does not fit blob format v2: ") +
                                 blob::to_string(status));
   }
   const blob::Layout layout = blob::compute_layout(header);
@@ -94,7 +95,11 @@ std::vector<std::uint8_t> write_blob(const BlobContents& contents, const Signing
   for (std::size_t l = 0; l < model.layers.size(); ++l) {
     const QuantizedLayer& q = model.layers[l];
     const auto& s = layout.layers[l];
-    put(out, s[blob::kWeights], q.weights);
+    if (model.precision == mlp::Precision::kInt16) {
+      put(out, s[blob::kWeights], q.weights16);
+    } else {
+      put(out, s[blob::kWeights], q.weights);
+    }
     put(out, s[blob::kBias], q.bias);
     if (l + 1 < model.layers.size()) {
       put(out, s[blob::kParamA], q.multiplier);

@@ -55,8 +55,9 @@ std::vector<std::string> output_names(const FloatMlp& model) {
   return {};
 }
 
-ExportResult export_blob(const FloatMlp& model, const Calibration& calibration,
-                         const SigningKey& key, const ExportSettings& settings) {
+namespace {
+
+QuantizeOptions quantize_options(const ExportSettings& settings) {
   QuantizeOptions options;
   if (settings.activation == "search") {
     // The default: the best of the quantizer's grid on a validation set of its own seed.
@@ -70,16 +71,61 @@ ExportResult export_blob(const FloatMlp& model, const Calibration& calibration,
     throw std::invalid_argument("activation must be search, max or percentile, not '" +
                                 settings.activation + "'");
   }
-  QuantizeDiagnostics diagnostics;
-  const QuantizedModel quantized = quantize(model, calibration.inputs, options, &diagnostics);
-  const char* kernel = settings.kernel != nullptr ? mlp::to_string(settings.kernel->id) : nullptr;
-  ExportResult result;
-  result.report = compare(model, quantized, calibration.check, kernel);
+  if (settings.precision == "auto") {
+    options.precision = PrecisionChoice::kAuto;
+  } else if (settings.precision == "int8") {
+    options.precision = PrecisionChoice::kInt8;
+  } else if (settings.precision == "int16") {
+    options.precision = PrecisionChoice::kInt16;
+  } else {
+    throw std::invalid_argument("precision must be auto, int8 or int16, not '" +
+                                settings.precision + "'");
+  }
+  return options;
+}
 
+}  // namespace
+
+PreparedExport prepare_export(const FloatMlp& model, const Calibration& calibration,
+                              const ExportSettings& settings) {
+  const QuantizeOptions options = quantize_options(settings);
+  PreparedExport p;
+  p.quantized = quantize(model, calibration.inputs, options, &p.diagnostics);
+  const char* kernel = settings.kernel != nullptr ? mlp::to_string(settings.kernel->id) : nullptr;
+  p.report = compare(model, p.quantized, calibration.check, kernel);
+  const QuantizationReport& r = p.report;
+  p.quantization = {
+      {"calibration", calibration.inputs_source},
+      {"activation", settings.activation},
+      {"precision_asked", settings.precision},
+      {"precision", to_string(p.quantized.precision)},
+      {"int8_validation_agreement", p.diagnostics.int8_validation_agreement},
+      {"validation_agreement", p.diagnostics.validation_agreement},
+      {"validation_samples", p.diagnostics.validation_samples},
+      {"check", calibration.check_source},
+      {"kernel", r.kernel},
+      {"max_abs_q_error", r.max_abs_error},
+      {"mean_abs_q_error", r.mean_abs_error},
+      {"action_agreement", r.agreement_rate},
+      {"disagreements", r.disagreements},
+      {"margin",
+       {{"delta", r.disagreement_margin},
+        {"statement",
+         "on the check inputs, the blob picks the float network's action wherever the float "
+         "network's best-vs-second margin exceeds delta"}}}};
+  return p;
+}
+
+ExportResult seal_export(const FloatMlp& model, const PreparedExport& prepared,
+                         const Calibration& calibration, const SigningKey& key,
+                         const ExportSettings& settings) {
+  ExportResult result;
+  result.report = prepared.report;
+  result.precision = prepared.quantized.precision;
   result.golden =
       std::min<std::size_t>(settings.golden, static_cast<std::size_t>(calibration.check.cols()));
   BlobContents contents;
-  contents.model = &quantized;
+  contents.model = &prepared.quantized;
   contents.golden_inputs.assign(
       calibration.check.data(),
       calibration.check.data() + result.golden * calibration.check.rows());
@@ -95,19 +141,18 @@ ExportResult export_blob(const FloatMlp& model, const Calibration& calibration,
         {"output_rule", model.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin"},
         {"output_names", output_names(model)},
         {"observation_version", model.observation_version()}}},
-      {"quantization",
-       {{"calibration", calibration.inputs_source},
-        {"activation", settings.activation},
-        {"check", calibration.check_source},
-        {"kernel", result.report.kernel},
-        {"max_abs_q_error", result.report.max_abs_error},
-        {"mean_abs_q_error", result.report.mean_abs_error},
-        {"action_agreement", result.report.agreement_rate}}},
+      {"quantization", prepared.quantization},
       {"golden", {{"count", result.golden}, {"from", "first rows of the check set"}}}};
   result.manifest.update(settings.provenance);
   contents.manifest_json = result.manifest.dump();
   result.blob = write_blob(contents, key);
   return result;
+}
+
+ExportResult export_blob(const FloatMlp& model, const Calibration& calibration,
+                         const SigningKey& key, const ExportSettings& settings) {
+  return seal_export(model, prepare_export(model, calibration, settings), calibration, key,
+                     settings);
 }
 
 }  // namespace acas::offline

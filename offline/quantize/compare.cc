@@ -15,6 +15,19 @@ namespace acas::offline {
 
 namespace {
 
+// The gap between the best and the second-best output: the top two for argmax, the bottom two
+// for argmin.
+double best_margin(const Eigen::VectorXf& q, mlp::OutputRule rule) {
+  if (q.size() < 2) {
+    return 0.0;
+  }
+  Eigen::VectorXf sorted = q;
+  std::sort(sorted.data(), sorted.data() + sorted.size());
+  const Eigen::Index n = sorted.size();
+  return rule == mlp::OutputRule::kArgMax ? double(sorted[n - 1] - sorted[n - 2])
+                                          : double(sorted[1] - sorted[0]);
+}
+
 const mlp::KernelOps& kernel_or_throw(const char* kernel) {
   const mlp::KernelOps* ops = nullptr;
   const mlp::DispatchStatus dispatch = mlp::select_kernel(kernel, mlp::detect_cpu_features(), &ops);
@@ -88,6 +101,8 @@ QuantizationReport compare(const FloatMlp& model, const QuantizedModel& quantize
       }
       if (model.select(q_int8.col(s)) != model.select(q_float.col(s))) {
         ++report.disagreements;
+        report.disagreement_margin =
+            std::max(report.disagreement_margin, best_margin(q_float.col(s), model.rule()));
       }
     }
   }

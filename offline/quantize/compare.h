@@ -19,7 +19,10 @@ struct QuantizationReport {
   double agreement_rate = 0.0;  // share of samples where both pick the same action (rule)
   std::size_t disagreements = 0;
   std::size_t worst_sample = 0;  // column of the max error
-  std::string kernel;            // the runtime kernel that ran the int8 side
+  // The largest best-vs-second margin of the float network among the samples where the two pick
+  // different actions (0 when none does): wherever the float margin exceeds it, they agree.
+  double disagreement_margin = 0.0;
+  std::string kernel;  // the runtime kernel that ran the int8 side
 };
 
 // inputs: input_dim() x samples, physical units. `kernel`: null or empty for the best kernel of

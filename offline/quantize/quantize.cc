@@ -16,8 +16,20 @@
 namespace acas::offline {
 namespace {
 
-constexpr double kQMax = 127.0;                  // weights and first-layer inputs
-constexpr double kActMax = mlp::kMaxActivation;  // hidden activations, uint8
+// The integer grid of one precision (runtime/core/mlp/model_view.h).
+struct Grid {
+  mlp::Precision precision;
+  double weight_max;  // and first-layer inputs
+  double act_max;     // hidden activations
+  double bias_max;
+};
+
+Grid grid_for(mlp::Precision precision) {
+  const double bias = mlp::max_abs_bias(precision);
+  return precision == mlp::Precision::kInt16
+             ? Grid{precision, mlp::kMaxAbsWeight16, mlp::kMaxActivation16, bias}
+             : Grid{precision, mlp::kMaxAbsWeight, mlp::kMaxActivation, bias};
+}
 
 void check_capacity(const FloatMlp& model, const Eigen::MatrixXf& calibration) {
   model.validate();
@@ -74,33 +86,44 @@ double calibration_value(const Eigen::Ref<const Eigen::MatrixXf>& activations,
 // Per-channel output steps of a hidden layer: the channel's calibration value c[o] blended with
 // the tensor's C as c[o]^a * C^(1-a) (a = options.channel_equalization), mapped to 255.
 Eigen::VectorXd activation_scales(const Eigen::MatrixXf& act, const QuantizeOptions& options,
-                                  LayerQuantization& info) {
+                                  double act_max, LayerQuantization& info) {
   if (!(options.channel_equalization >= 0.0 && options.channel_equalization <= 1.0)) {
     throw std::invalid_argument("channel_equalization must be in [0, 1]");
   }
-  const double tensor_value = calibration_value(act, options);
+  if (!(options.activation_headroom >= 1.0)) {
+    throw std::invalid_argument("activation_headroom must be at least 1");
+  }
+  const double tensor_value = calibration_value(act, options) * options.activation_headroom;
   info.calibration_value = tensor_value;
   info.calibration_max = act.maxCoeff();
   const double reference = tensor_value > 0.0 ? tensor_value : 1.0;
   Eigen::VectorXd scale(act.rows());
   Eigen::Index saturated = 0;
   for (Eigen::Index o = 0; o < act.rows(); ++o) {
-    const double channel = calibration_value(act.row(o), options);
+    const double channel = calibration_value(act.row(o), options) * options.activation_headroom;
     const double value = channel > 0.0
                              ? std::pow(channel, options.channel_equalization) *
                                    std::pow(reference, 1.0 - options.channel_equalization)
                              : reference;  // never active on the calibration set: any step will do
-    scale[o] = value / kActMax;
-    saturated += (act.row(o).array().cast<double>() > (kActMax + 0.5) * scale[o]).count();
+    scale[o] = value / act_max;
+    saturated += (act.row(o).array().cast<double>() > (act_max + 0.5) * scale[o]).count();
   }
   info.output_scale = scale;
   info.saturated_fraction = static_cast<double>(saturated) / static_cast<double>(act.size());
   return scale;
 }
 
-std::int8_t quantize_weight(double w, double scale) {
-  const double q = std::clamp(std::round(w / scale), -kQMax, kQMax);
-  return static_cast<std::int8_t>(q);
+double quantize_weight(double w, double scale, const Grid& grid) {
+  return std::clamp(std::round(w / scale), -grid.weight_max, grid.weight_max);
+}
+
+// Weight (o, i) of the layer in its precision's storage.
+void set_weight(QuantizedLayer& ql, const Grid& grid, std::size_t index, double q) {
+  if (grid.precision == mlp::Precision::kInt16) {
+    ql.weights16[index] = static_cast<std::int16_t>(q);
+  } else {
+    ql.weights[index] = static_cast<std::int8_t>(q);
+  }
 }
 
 Eigen::MatrixXd quantized_inputs(const QuantizedModel& q, const Eigen::MatrixXf& inputs) {
@@ -108,8 +131,11 @@ Eigen::MatrixXd quantized_inputs(const QuantizedModel& q, const Eigen::MatrixXf&
   for (Eigen::Index s = 0; s < inputs.cols(); ++s) {
     for (Eigen::Index i = 0; i < inputs.rows(); ++i) {
       const auto k = static_cast<std::size_t>(i);
-      x(i, s) = mlp::quantize_input(inputs(i, s), q.input_lo[k], q.input_hi[k], q.input_mean[k],
-                                    q.input_range[k], q.input_scale);
+      x(i, s) = q.precision == mlp::Precision::kInt16
+                    ? mlp::quantize_input16(inputs(i, s), q.input_lo[k], q.input_hi[k],
+                                            q.input_mean[k], q.input_range[k], q.input_scale)
+                    : mlp::quantize_input(inputs(i, s), q.input_lo[k], q.input_hi[k],
+                                          q.input_mean[k], q.input_range[k], q.input_scale);
     }
   }
   return x;
@@ -119,20 +145,24 @@ Eigen::MatrixXd quantized_weights(const QuantizedLayer& ql) {
   Eigen::MatrixXd w(ql.outputs, ql.inputs);
   for (Eigen::Index o = 0; o < w.rows(); ++o) {
     for (Eigen::Index i = 0; i < w.cols(); ++i) {
-      w(o, i) = ql.weights[static_cast<std::size_t>(o * w.cols() + i)];
+      const auto k = static_cast<std::size_t>(o * w.cols() + i);
+      w(o, i) = ql.weights16.empty() ? double(ql.weights[k]) : double(ql.weights16[k]);
     }
   }
   return w;
 }
 
-// The hidden layer's int8 outputs, by the runtime's own requantization.
-Eigen::MatrixXd requantize(const Eigen::MatrixXd& acc, const QuantizedLayer& ql) {
+// The hidden layer's outputs, by the runtime's own requantization.
+Eigen::MatrixXd requantize(const Eigen::MatrixXd& acc, const QuantizedLayer& ql,
+                           mlp::Precision precision) {
   Eigen::MatrixXd y(acc.rows(), acc.cols());
   for (Eigen::Index s = 0; s < acc.cols(); ++s) {
     for (Eigen::Index o = 0; o < acc.rows(); ++o) {
       const auto k = static_cast<std::size_t>(o);
-      y(o, s) =
-          mlp::requantize_relu(static_cast<std::int32_t>(acc(o, s)), ql.multiplier[k], ql.shift[k]);
+      const auto a = static_cast<std::int32_t>(acc(o, s));
+      y(o, s) = precision == mlp::Precision::kInt16
+                    ? mlp::requantize_relu16(a, ql.multiplier[k], ql.shift[k])
+                    : mlp::requantize_relu(a, ql.multiplier[k], ql.shift[k]);
     }
   }
   return y;
@@ -171,7 +201,7 @@ void refit(const DenseLayer& layer, const Eigen::MatrixXf& float_input, const Ei
 // inputs this layer really receives. Rows stay independent; per-row scales are unchanged.
 void round_with_error_feedback(const Eigen::MatrixXd& w_in,
                                const std::vector<double>& channel_scale, const Eigen::MatrixXd& x,
-                               bool act_order, QuantizedLayer& ql) {
+                               bool act_order, const Grid& grid, QuantizedLayer& ql) {
   const Eigen::Index n = w_in.cols();
   // act_order (GPTQ's "act-order"): round the inputs with the largest second moment first,
   // while the most columns remain to absorb their error.
@@ -202,14 +232,60 @@ void round_with_error_feedback(const Eigen::MatrixXd& w_in,
   const Eigen::MatrixXd u = h_inv.llt().matrixU();  // h_inv = u^T u
   const Eigen::Map<const Eigen::VectorXd> t(channel_scale.data(), w.rows());
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::VectorXd q = (w.col(i).array() / t.array()).round().min(kQMax).max(-kQMax);
+    const Eigen::VectorXd q =
+        (w.col(i).array() / t.array()).round().min(grid.weight_max).max(-grid.weight_max);
     const Eigen::VectorXd error = (w.col(i).array() - q.array() * t.array()) / u(i, i);
     if (i + 1 < n) {
       w.rightCols(n - i - 1).noalias() -= error * u.row(i).tail(n - i - 1);
     }
     const Eigen::Index col = order[static_cast<std::size_t>(i)];
     for (Eigen::Index o = 0; o < w.rows(); ++o) {
-      ql.weights[static_cast<std::size_t>(o * n + col)] = static_cast<std::int8_t>(q[o]);
+      set_weight(ql, grid, static_cast<std::size_t>(o * n + col), q[o]);
+    }
+  }
+}
+
+// A LayerView of an int16 layer's weights and biases, for row_accumulator_bound.
+mlp::LayerView row_view(const QuantizedLayer& ql) {
+  mlp::LayerView v;
+  v.inputs = ql.inputs;
+  v.outputs = ql.outputs;
+  v.weights16 = ql.weights16.data();
+  v.bias = ql.bias.data();
+  return v;
+}
+
+// Precision::kInt16: the smallest step t[o] that keeps row o's worst-case partial sum within
+// int32 (row_accumulator_bound) for the real weights w (per input step) and bias b, with room
+// for each weight's rounding (half a step, counted as a whole one).
+double bounded_step(const Eigen::Ref<const Eigen::RowVectorXd>& w, double b, bool first_layer) {
+  const double positive = w.cwiseMax(0.0).sum();
+  const double negative = -w.cwiseMin(0.0).sum();
+  const double spread = first_layer ? positive + negative : std::max(positive, negative);
+  const double room =
+      double(mlp::kMaxAccumulator) - double(mlp::kMaxActivation16) * (double(w.size()) + 1.0) - 1.0;
+  return (std::abs(b) + double(mlp::kMaxActivation16) * spread) / room;
+}
+
+// Precision::kInt16: a row whose rounded weights (GPTQ may move them by more than half a step)
+// still break the bound is rounded again to the nearest step of a step made just large enough.
+void enforce_row_bounds(const Eigen::MatrixXd& w, const Eigen::VectorXd& bias, bool first_layer,
+                        const Grid& grid, std::vector<double>& channel_scale, QuantizedLayer& ql) {
+  for (Eigen::Index o = 0; o < w.rows(); ++o) {
+    const auto k = static_cast<std::size_t>(o);
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      const std::int64_t bound = mlp::row_accumulator_bound(row_view(ql), k, first_layer);
+      if (bound <= mlp::kMaxAccumulator) {
+        break;
+      }
+      double& t = channel_scale[k];
+      t *= double(bound) / double(mlp::kMaxAccumulator) * 1.001;
+      for (Eigen::Index i = 0; i < w.cols(); ++i) {
+        set_weight(ql, grid, static_cast<std::size_t>(o * w.cols() + i),
+                   quantize_weight(w(o, i), t, grid));
+      }
+      ql.bias[k] = static_cast<std::int32_t>(
+          std::clamp<double>(std::round(bias[o] / t), -grid.bias_max, grid.bias_max));
     }
   }
 }
@@ -220,8 +296,8 @@ void round_with_error_feedback(const Eigen::MatrixXd& w_in,
 // actually feeds this layer, is removed from the bias, so no channel carries a systematic error
 // into the next layer or into the outputs.
 void correct_bias(const DenseLayer& layer, const Eigen::MatrixXf& float_input,
-                  const std::vector<double>& channel_scale, Eigen::MatrixXd& acc,
-                  QuantizedLayer& ql, LayerQuantization& info) {
+                  const std::vector<double>& channel_scale, const Grid& grid, bool first_layer,
+                  Eigen::MatrixXd& acc, QuantizedLayer& ql, LayerQuantization& info) {
   Eigen::MatrixXd reference = (layer.weights * float_input).cast<double>();
   reference.colwise() += layer.bias.cast<double>();
   for (Eigen::Index o = 0; o < acc.rows(); ++o) {
@@ -229,8 +305,16 @@ void correct_bias(const DenseLayer& layer, const Eigen::MatrixXf& float_input,
     const double t = channel_scale[k];
     const double error = (acc.row(o) * t - reference.row(o)).mean();
     const double steps = std::round(error / t);
-    const double corrected =
-        std::clamp<double>(ql.bias[k] - steps, -mlp::kMaxAbsBias, mlp::kMaxAbsBias);
+    double corrected = std::clamp<double>(ql.bias[k] - steps, -grid.bias_max, grid.bias_max);
+    if (grid.precision == mlp::Precision::kInt16) {
+      // The corrected bias must keep the row's int32 bound (model_view.h); else it stays.
+      const std::int32_t before = ql.bias[k];
+      ql.bias[k] = static_cast<std::int32_t>(corrected);
+      if (mlp::row_accumulator_bound(row_view(ql), o, first_layer) > mlp::kMaxAccumulator) {
+        corrected = before;
+      }
+      ql.bias[k] = before;
+    }
     acc.row(o).array() += corrected - ql.bias[k];
     info.bias_correction_steps =
         std::max(info.bias_correction_steps, std::abs(corrected - ql.bias[k]));
@@ -275,7 +359,9 @@ FloatMlp recentred(const FloatMlp& model) {
 }
 
 QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                             const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
+                             const QuantizeOptions& options, mlp::Precision precision,
+                             QuantizeDiagnostics* diagnostics) {
+  const Grid grid = grid_for(precision);
   const std::vector<Eigen::MatrixXf> tensors = model.forward_layers(calibration);
   QuantizeDiagnostics diag;
 
@@ -286,6 +372,7 @@ QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calib
   q.input_mean.assign(norm.mean.begin(), norm.mean.end());
   q.input_range.assign(norm.range.begin(), norm.range.end());
   q.rule = model.rule();
+  q.precision = precision;
   q.observation_version = model.observation_version();
 
   // The runtime holds the input scale as a float; the chain of scales starts from that value.
@@ -293,7 +380,7 @@ QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calib
   if (!(max_input > 0.0)) {
     max_input = 1.0;  // every calibration input sits at its mean: any scale is exact
   }
-  q.input_scale = static_cast<float>(max_input / kQMax);
+  q.input_scale = static_cast<float>(max_input / grid.weight_max);
   // Real value of one step of each input of the current layer.
   Eigen::VectorXd s_in = Eigen::VectorXd::Constant(model.input_dim(), q.input_scale);
   // The calibration set as the runtime sees it, layer after layer (exact integers in doubles).
@@ -303,12 +390,13 @@ QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calib
   for (std::size_t l = 0; l < num_layers; ++l) {
     const DenseLayer& layer = model.layers()[l];
     const bool hidden = l + 1 < num_layers;
+    const bool first = l == 0;
     LayerQuantization info;
     info.input_scale = s_in;
 
     Eigen::VectorXd s_out;
     if (hidden) {
-      s_out = activation_scales(tensors[l + 1], options, info);
+      s_out = activation_scales(tensors[l + 1], options, grid.act_max, info);
     }
 
     // Real weights times the step of their input: the accumulator is sum_i wq[o,i] * xq[i]
@@ -321,36 +409,54 @@ QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calib
     QuantizedLayer ql;
     ql.inputs = static_cast<std::uint16_t>(layer.weights.cols());
     ql.outputs = static_cast<std::uint16_t>(layer.weights.rows());
-    ql.weights.resize(std::size_t{ql.inputs} * ql.outputs);
+    const std::size_t count = std::size_t{ql.inputs} * ql.outputs;
+    if (precision == mlp::Precision::kInt16) {
+      ql.weights16.resize(count);
+    } else {
+      ql.weights.resize(count);
+    }
     for (Eigen::Index o = 0; o < w.rows(); ++o) {
       const double max_w = w.row(o).cwiseAbs().maxCoeff();
-      double t = max_w > 0.0 ? max_w / kQMax : s_in.maxCoeff() / kQMax;
+      double t = max_w > 0.0 ? max_w / grid.weight_max : s_in.maxCoeff() / grid.weight_max;
+      if (precision == mlp::Precision::kInt16) {
+        t = std::max(t, bounded_step(w.row(o), bias[o], first));
+      }
       const double b = bias[o];
       double b_steps = b / t;
-      if (std::abs(b_steps) > mlp::kMaxAbsBias) {
+      if (std::abs(b_steps) > grid.bias_max) {
         switch (options.bias_overflow) {
           case BiasOverflow::kWidenWeightScale:
-            t = std::abs(b) / (mlp::kMaxAbsBias - 1);
+            t = std::abs(b) / (grid.bias_max - 1);
             b_steps = b / t;
             ++info.widened_channels;
             break;
           case BiasOverflow::kClamp:
-            b_steps = std::clamp<double>(b_steps, -mlp::kMaxAbsBias, mlp::kMaxAbsBias);
+            b_steps = std::clamp<double>(b_steps, -grid.bias_max, grid.bias_max);
             ++info.clamped_biases;
             break;
           case BiasOverflow::kThrow:
-            throw std::invalid_argument("layer " + std::to_string(l) + " channel " +
-                                        std::to_string(o) + ": bias " + std::to_string(b) +
-                                        " needs " + std::to_string(b_steps) +
-                                        " steps, more than the runtime's 2^24");
+            throw std::invalid_argument(
+                "layer " + std::to_string(l) + " channel " + std::to_string(o) + ": bias " +
+                std::to_string(b) + " needs " + std::to_string(b_steps) +
+                " steps, more than the runtime's " + std::to_string(grid.bias_max));
         }
       }
       info.channel_scale.push_back(t);
       for (Eigen::Index i = 0; i < w.cols(); ++i) {
-        ql.weights[static_cast<std::size_t>(o * w.cols() + i)] = quantize_weight(w(o, i), t);
+        set_weight(ql, grid, static_cast<std::size_t>(o * w.cols() + i),
+                   quantize_weight(w(o, i), t, grid));
       }
       ql.bias.push_back(static_cast<std::int32_t>(
-          std::clamp<double>(std::round(b_steps), -mlp::kMaxAbsBias, mlp::kMaxAbsBias)));
+          std::clamp<double>(std::round(b_steps), -grid.bias_max, grid.bias_max)));
+    }
+    if (options.weight_rounding == WeightRounding::kErrorFeedback) {
+      round_with_error_feedback(w, info.channel_scale, x_q, options.gptq_act_order, grid, ql);
+    }
+    if (precision == mlp::Precision::kInt16) {
+      enforce_row_bounds(w, bias, first, grid, info.channel_scale, ql);
+    }
+    for (Eigen::Index o = 0; o < w.rows(); ++o) {
+      const double t = info.channel_scale[static_cast<std::size_t>(o)];
       if (hidden) {
         const FixedMultiplier fixed = encode_multiplier(t / s_out[o]);
         info.dead_channels += fixed.multiplier == 0 ? 1 : 0;
@@ -361,17 +467,14 @@ QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calib
         ql.out_offset.push_back(model.output().offset[o]);
       }
     }
-    if (options.weight_rounding == WeightRounding::kErrorFeedback) {
-      round_with_error_feedback(w, info.channel_scale, x_q, options.gptq_act_order, ql);
-    }
-    // The accumulators the runtime computes on the calibration set (exact: |acc| < 2^26).
+    // The accumulators the runtime computes on the calibration set (exact: |acc| < 2^31).
     Eigen::MatrixXd acc = quantized_weights(ql) * x_q;
     acc.colwise() += Eigen::Map<const Eigen::VectorXi>(ql.bias.data(), ql.outputs).cast<double>();
     if (options.bias_correction) {
-      correct_bias(layer, tensors[l], info.channel_scale, acc, ql, info);
+      correct_bias(layer, tensors[l], info.channel_scale, grid, first, acc, ql, info);
     }
     if (hidden) {
-      x_q = requantize(acc, ql);
+      x_q = requantize(acc, ql, precision);
     }
     diag.clamped_biases += info.clamped_biases;
     diag.widened_channels += info.widened_channels;
@@ -386,63 +489,128 @@ QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calib
 }
 
 QuantizedModel quantize_fixed(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                              const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
+                              const QuantizeOptions& options, mlp::Precision precision,
+                              QuantizeDiagnostics* diagnostics) {
   if (options.recenter_inputs) {
-    return quantize_once(recentred(model), calibration, options, diagnostics);
+    return quantize_once(recentred(model), calibration, options, precision, diagnostics);
   }
-  return quantize_once(model, calibration, options, diagnostics);
+  return quantize_once(model, calibration, options, precision, diagnostics);
 }
+
+// The validation set that scores candidates and decides the precision: uniform random inputs in
+// [lo, hi] with the float network's advisories. Its size is bounded by a budget of multiply-adds
+// (QuantizeOptions::search_mac_budget), so that the search costs about the same on every
+// network: the paper's 25 -> 7 x 512 -> 9 network gets about 4,300 inputs, ACAS Xu all 20,000.
+class Validation {
+ public:
+  Validation(const FloatMlp& model, const QuantizeOptions& options) : model_(model) {
+    double macs = 0.0;
+    for (const DenseLayer& layer : model.layers()) {
+      macs += double(layer.weights.size());
+    }
+    const auto affordable = static_cast<std::size_t>(options.search_mac_budget / macs);
+    const std::size_t count = std::clamp<std::size_t>(
+        affordable, kMinSamples, std::max(options.search_samples, kMinSamples));
+    inputs_ = random_inputs(model.input(), count, options.search_seed);
+    float_out_ = model.forward(inputs_);
+    expected_.resize(static_cast<std::size_t>(float_out_.cols()));
+    for (Eigen::Index s = 0; s < float_out_.cols(); ++s) {
+      expected_[static_cast<std::size_t>(s)] = model.select(float_out_.col(s));
+    }
+  }
+
+  struct Score {
+    double agreement = -1.0;
+    double max_abs_error = 0.0;
+    // More agreement wins; at equal agreement the smaller worst error (a clipped activation).
+    bool better_than(const Score& other) const {
+      return agreement > other.agreement ||
+             (agreement == other.agreement && max_abs_error < other.max_abs_error);
+    }
+  };
+
+  // Scored as it flies: through the runtime engine (every kernel gives the same bits).
+  Score score(const QuantizedModel& q) const {
+    const Eigen::MatrixXf out = run_int8(q, inputs_);
+    std::size_t agree = 0;
+    for (Eigen::Index s = 0; s < out.cols(); ++s) {
+      agree += model_.select(out.col(s)) == expected_[static_cast<std::size_t>(s)] ? 1 : 0;
+    }
+    return Score{static_cast<double>(agree) / static_cast<double>(out.cols()),
+                 double((out - float_out_).cwiseAbs().maxCoeff())};
+  }
+
+  std::size_t size() const { return expected_.size(); }
+
+ private:
+  static constexpr std::size_t kMinSamples = 2'000;
+  const FloatMlp& model_;
+  Eigen::MatrixXf inputs_;
+  Eigen::MatrixXf float_out_;
+  std::vector<std::uint16_t> expected_;
+};
 
 // QuantizeOptions::search. The agreement of the int8 advisory with the float one is very
 // sensitive to the settings on ACAS Xu (most uniform inputs are near-ties between two
 // advisories; 3_3 ranges from 58 % to 98 % over reasonable settings) and the best setting differs
 // between networks, so each model gets the best of a small grid, scored on its own validation
-// set. Ties keep the earlier candidate.
-QuantizedModel quantize_searched(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                                 const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
-  const Eigen::MatrixXf validation = random_inputs(
-      model.input(), std::max<std::size_t>(options.search_samples, 1), options.search_seed);
-  const Eigen::MatrixXf float_out = model.forward(validation);
-  std::vector<std::uint16_t> expected(static_cast<std::size_t>(validation.cols()));
-  for (Eigen::Index s = 0; s < validation.cols(); ++s) {
-    expected[static_cast<std::size_t>(s)] = model.select(float_out.col(s));
-  }
+// set. Ties keep the earlier candidate. The int16 grid is smaller: with 2^15 activation steps the
+// percentile and the equalization matter far less (measured: within 0.02 % on ACAS Xu).
+QuantizedModel quantize_at(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                           const QuantizeOptions& options, mlp::Precision precision,
+                           const Validation& validation, QuantizeDiagnostics* diagnostics) {
   QuantizedModel best;
   QuantizeDiagnostics best_diag;
-  double best_score = -1.0;
+  Validation::Score best_score;
   std::size_t candidates = 0;
-  for (const double percentile : {100.0, 99.99, 99.9}) {
-    for (const double equalization : {0.25, 0.5, 0.75, 1.0}) {
-      for (const bool bias_correction : {false, true}) {
-        QuantizeOptions c = options;
-        c.search = false;
-        c.activation =
-            percentile < 100.0 ? ActivationCalibration::kPercentile : ActivationCalibration::kMax;
-        c.percentile = percentile;
-        c.channel_equalization = equalization;
-        c.bias_correction = bias_correction;
-        c.weight_rounding = WeightRounding::kErrorFeedback;  // better than nearest everywhere
-        QuantizeDiagnostics d;
-        QuantizedModel q = quantize_fixed(model, calibration, c, &d);
-        ++candidates;
-        // Scored as it flies: through the runtime engine (every kernel gives the same bits).
-        const Eigen::MatrixXf out = run_int8(q, validation);
-        std::size_t agree = 0;
-        for (Eigen::Index s = 0; s < out.cols(); ++s) {
-          agree += model.select(out.col(s)) == expected[static_cast<std::size_t>(s)] ? 1 : 0;
-        }
-        const double score = static_cast<double>(agree) / static_cast<double>(out.cols());
-        if (score > best_score) {
-          best_score = score;
-          best = std::move(q);
-          best_diag = std::move(d);
-          best_diag.chosen = c;
+  auto consider = [&](const QuantizeOptions& c) {
+    QuantizeDiagnostics d;
+    QuantizedModel q = quantize_fixed(model, calibration, c, precision, &d);
+    ++candidates;
+    const Validation::Score score = validation.score(q);
+    if (score.better_than(best_score)) {
+      best_score = score;
+      best = std::move(q);
+      best_diag = std::move(d);
+      best_diag.chosen = c;
+    }
+  };
+  if (!options.search) {
+    consider(options);
+  } else {
+    // int16 trades resolution it has to spare for headroom instead of clipping at a percentile:
+    // a clipped activation is the largest error a sample can get (measured on ACAS Xu: max |dQ|
+    // 12 and 60 at the 99.99th percentile).
+    const bool wide = precision == mlp::Precision::kInt16;
+    const std::vector<double> percentiles =
+        wide ? std::vector<double>{100.0} : std::vector<double>{100.0, 99.99, 99.9};
+    const std::vector<double> headrooms =
+        wide ? std::vector<double>{1.0, 2.0, 4.0} : std::vector<double>{1.0};
+    const std::vector<double> equalizations =
+        wide ? std::vector<double>{0.5, 1.0} : std::vector<double>{0.25, 0.5, 0.75, 1.0};
+    for (const double percentile : percentiles) {
+      for (const double headroom : headrooms) {
+        for (const double equalization : equalizations) {
+          for (const bool bias_correction : {false, true}) {
+            QuantizeOptions c = options;
+            c.search = false;
+            c.activation = percentile < 100.0 ? ActivationCalibration::kPercentile
+                                              : ActivationCalibration::kMax;
+            c.percentile = percentile;
+            c.activation_headroom = headroom;
+            c.channel_equalization = equalization;
+            c.bias_correction = bias_correction;
+            c.weight_rounding = WeightRounding::kErrorFeedback;  // better than nearest everywhere
+            consider(c);
+          }
         }
       }
     }
   }
-  best_diag.validation_agreement = best_score;
+  best_diag.validation_agreement = best_score.agreement;
+  best_diag.validation_samples = validation.size();
   best_diag.candidates = candidates;
+  best_diag.precision = precision;
   if (diagnostics != nullptr) {
     *diagnostics = std::move(best_diag);
   }
@@ -451,13 +619,54 @@ QuantizedModel quantize_searched(const FloatMlp& model, const Eigen::MatrixXf& c
 
 }  // namespace
 
+const char* to_string(PrecisionChoice choice) {
+  switch (choice) {
+    case PrecisionChoice::kInt8:
+      return "int8";
+    case PrecisionChoice::kInt16:
+      return "int16";
+    case PrecisionChoice::kAuto:
+      return "auto";
+  }
+  return "unknown";
+}
+
+const char* to_string(mlp::Precision precision) {
+  return precision == mlp::Precision::kInt16 ? "int16" : "int8";
+}
+
 QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibration,
                         const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
   check_capacity(model, calibration);
-  if (options.search) {
-    return quantize_searched(model, calibration, options, diagnostics);
+  const Validation validation(model, options);
+  if (options.precision != PrecisionChoice::kAuto) {
+    const mlp::Precision precision = options.precision == PrecisionChoice::kInt16
+                                         ? mlp::Precision::kInt16
+                                         : mlp::Precision::kInt8;
+    return quantize_at(model, calibration, options, precision, validation, diagnostics);
   }
-  return quantize_fixed(model, calibration, options, diagnostics);
+  // kAuto: int8 where it reaches the agreement asked for, else int16 (unless int8 is better).
+  QuantizeDiagnostics d8;
+  QuantizedModel q8 =
+      quantize_at(model, calibration, options, mlp::Precision::kInt8, validation, &d8);
+  if (d8.validation_agreement >= options.auto_int8_agreement) {
+    d8.int8_validation_agreement = d8.validation_agreement;
+    if (diagnostics != nullptr) {
+      *diagnostics = std::move(d8);
+    }
+    return q8;
+  }
+  QuantizeDiagnostics d16;
+  QuantizedModel q16 =
+      quantize_at(model, calibration, options, mlp::Precision::kInt16, validation, &d16);
+  const bool keep_int8 = d8.validation_agreement >= d16.validation_agreement;
+  QuantizeDiagnostics& chosen = keep_int8 ? d8 : d16;
+  chosen.int8_validation_agreement = d8.validation_agreement;
+  chosen.candidates = d8.candidates + d16.candidates;
+  if (diagnostics != nullptr) {
+    *diagnostics = std::move(chosen);
+  }
+  return keep_int8 ? std::move(q8) : std::move(q16);
 }
 
 }  // namespace acas::offline

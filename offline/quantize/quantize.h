@@ -42,6 +42,12 @@ enum class BiasOverflow {
   kThrow,             // std::invalid_argument naming the layer and channel
 };
 
+// The network's arithmetic (mlp::Precision). kAuto: int8 where its advisories agree with the
+// float network's on at least auto_int8_agreement of the validation set, else int16.
+enum class PrecisionChoice { kInt8, kInt16, kAuto };
+const char* to_string(PrecisionChoice choice);
+const char* to_string(mlp::Precision precision);
+
 enum class WeightRounding {
   kNearest,        // each weight to its nearest step
   kErrorFeedback,  // GPTQ: round column by column, compensating on the calibration inputs
@@ -50,6 +56,10 @@ enum class WeightRounding {
 struct QuantizeOptions {
   ActivationCalibration activation = ActivationCalibration::kPercentile;
   double percentile = 99.99;  // for kPercentile, in (0, 100]
+  // The calibration value is multiplied by this before it is mapped to the top step: room for
+  // activations beyond those calibrated on, at the price of log2(headroom) bits of resolution.
+  // Only int16 has bits to spare (its search tries 1, 2 and 4).
+  double activation_headroom = 1.0;
   BiasOverflow bias_overflow = BiasOverflow::kWidenWeightScale;
   // Hidden activation steps: 0 = one step per tensor, 1 = one per channel (each channel's own
   // calibration value maps to 255), in between a geometric blend of the two. The runtime applies
@@ -73,7 +83,12 @@ struct QuantizeOptions {
   // The fields above that the grid covers are then ignored. Deterministic.
   bool search = false;
   std::size_t search_samples = 20'000;
+  // The validation set is cut to search_mac_budget / (the network's multiply-adds per input), at
+  // least 2,000 inputs, so the search's cost does not grow with the network.
+  double search_mac_budget = 8e9;
   std::uint64_t search_seed = 0x5EA2C4;
+  PrecisionChoice precision = PrecisionChoice::kInt8;  // the export recipe asks for kAuto
+  double auto_int8_agreement = 0.9995;
 };
 
 struct LayerQuantization {
@@ -95,7 +110,10 @@ struct QuantizeDiagnostics {
   std::vector<LayerQuantization> layers;
   // QuantizeOptions::search: the options kept and their agreement on the validation set.
   QuantizeOptions chosen;
-  double validation_agreement = 0.0;
+  mlp::Precision precision = mlp::Precision::kInt8;  // the one the model has
+  double validation_agreement = 0.0;                 // of the model returned
+  double int8_validation_agreement = 0.0;            // PrecisionChoice::kAuto: what int8 reached
+  std::size_t validation_samples = 0;
   std::size_t candidates = 0;
   std::size_t clamped_biases = 0;
   std::size_t widened_channels = 0;

@@ -18,7 +18,8 @@ mlp::ModelView QuantizedModel::view() const {
     const QuantizedLayer& q = layers[l];
     v.layers[l] = mlp::LayerView{q.inputs,
                                  q.outputs,
-                                 q.weights.data(),
+                                 q.weights.empty() ? nullptr : q.weights.data(),
+                                 q.weights16.empty() ? nullptr : q.weights16.data(),
                                  q.bias.data(),
                                  q.multiplier.empty() ? nullptr : q.multiplier.data(),
                                  q.shift.empty() ? nullptr : q.shift.data(),
@@ -26,6 +27,7 @@ mlp::ModelView QuantizedModel::view() const {
                                  q.out_offset.empty() ? nullptr : q.out_offset.data()};
   }
   v.rule = rule;
+  v.precision = precision;
   return v;
 }
 

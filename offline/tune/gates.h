@@ -21,7 +21,7 @@ struct ExportGates {
   std::optional<double> max_p_nmac = 0.05;
   std::optional<double> max_p_alert = 0.6;
   std::optional<double> max_p_reversal;
-  std::optional<double> min_action_agreement = 0.995;
+  std::optional<double> min_action_agreement = 0.999;
   bool require_stable = true;
 };
 

@@ -43,17 +43,18 @@ const mlp::KernelOps& kernel_from_environment() {
   return *ops;
 }
 
-// The float model quantized as `acas export` does it (calibrated on the observations it meets in
-// flight on encounters of their own seed, the quantizer's search on), then flown through the
-// runtime's int8 engine: the metrics are those of what would ship.
+// The float model through the export recipe (offline/export: prepare_export, default settings,
+// calibrated on the observations it meets in flight on encounters of their own seed, as `acas
+// export --study` calibrates it), then flown through the runtime's engine: the metrics are those
+// of what would ship.
 Metrics evaluate_as_exported(const FloatMlp& model, const TrainConfig& training,
                              const json& evaluation) {
-  QuantizeOptions options;
-  options.search = true;
-  const QuantizedModel quantized =
-      quantize(model, run_calibration(model, training, evaluation).inputs, options);
-  return fly_run_evaluation(int8_policy(quantized, kernel_from_environment()), evaluation,
-                            training.threads);
+  const mlp::KernelOps& kernel = kernel_from_environment();
+  ExportSettings settings;
+  settings.kernel = &kernel;
+  const PreparedExport prepared =
+      prepare_export(model, run_calibration(model, training, evaluation), settings);
+  return fly_run_evaluation(int8_policy(prepared.quantized, kernel), evaluation, training.threads);
 }
 
 void log_invocation(const std::filesystem::path& run_dir) {

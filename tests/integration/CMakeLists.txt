@@ -51,3 +51,10 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
   set_tests_properties(tune_slurm_test PROPERTIES LABELS "slurm;offline" TIMEOUT 600
     SKIP_RETURN_CODE 77)
 endif()
+# One export recipe: eval of a float model equals eval of the blob export writes from it.
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME export_recipe_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_recipe_test.sh $<TARGET_FILE:acas>
+      ${PROJECT_SOURCE_DIR}/models/reference.fmlp)
+  set_tests_properties(export_recipe_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
+endif()

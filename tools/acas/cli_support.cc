@@ -44,13 +44,19 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
     if (source.float_model_as_float) {
       loaded->description = {{"path", "float"}, {"model", source.model}};
     } else {
-      const Eigen::MatrixXf observations = offline::collect_observations(
-          calibration, loaded->policy, options, calibration_encounters);
-      loaded->quantized = offline::quantize(loaded->float_model, observations, {});
+      // The export recipe with its default settings, calibrated and checked as `acas export
+      // --calibration-encounters` does on the same encounters: the network flown is the one
+      // export would seal.
+      const offline::Calibration c = offline::in_flight_calibration(
+          model, calibration, calibration_encounters, options.dynamics, source.calibration_name);
+      offline::ExportSettings settings;
+      settings.kernel = &kernel;
+      offline::PreparedExport prepared = offline::prepare_export(model, c, settings);
+      loaded->quantized = std::move(prepared.quantized);
       loaded->policy = offline::int8_policy(loaded->quantized, kernel);
-      loaded->description = {{"path", "int8"},
+      loaded->description = {{"path", offline::to_string(loaded->quantized.precision)},
                              {"quantized_from", source.model},
-                             {"calibration_observations", observations.cols()}};
+                             {"quantization", prepared.quantization}};
     }
   } else {
     if (source.pubkey.empty()) {
@@ -63,7 +69,7 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
     }
     loaded->description = {{"path", "int8"}, {"blob", source.model}};
   }
-  if (loaded->description["path"] == "int8") {
+  if (loaded->description["path"] != "float") {
     loaded->description["kernel"] = mlp::to_string(kernel.id);
   }
   loaded->description["policy"] = loaded->policy()->describe();

@@ -32,11 +32,14 @@ ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
                    const mlp::KernelOps& kernel);
 
 // A model file as a policy, the same way for every command that flies one. A float model
-// (`acas train`'s model.fmlp) flies as float, or is quantized to int8 on the observations the
-// float policy itself meets on the calibration encounters, as `acas export` would. A blob is
-// verified under the public key and always int8. The policy points into this object.
+// (`acas train`'s model.fmlp) flies as float, or is quantized through the export recipe
+// (offline/export: prepare_export, default settings) on in_flight_calibration of the calibration
+// encounters (`calibration_encounters` flown per half), exactly as `acas export
+// --calibration-encounters` does. A blob is verified under the public key. The policy points
+// into this object.
 struct PolicySource {
   std::string model, pubkey, kernel;
+  std::string calibration_name;       // the calibration encounters, as the manifest would name them
   bool float_model_as_float = false;  // a blob is int8 whatever this says
 };
 struct LoadedPolicy {

@@ -27,7 +27,8 @@ struct EvalArgs {
   bool open_loop = false;
   unsigned threads = 0;
   std::vector<double> targets, weights;
-  std::size_t calibration_encounters = 500;
+  std::string calibration_set;  // empty: the evaluated set
+  std::size_t calibration_encounters = 250;
 };
 
 constexpr int kPolicyColumn = 48;
@@ -64,12 +65,32 @@ void run_eval(const EvalArgs& a) {
   options.dynamics = offline::generation_dynamics(set);
   options.threads = a.threads;
   options.open_loop = a.open_loop;
+  const std::string calibration_name = a.calibration_set.empty() ? a.encounters : a.calibration_set;
+  const offline::EncounterSet calibration_set =
+      a.calibration_set.empty() ? offline::EncounterSet{}
+                                : offline::load_encounter_set(a.calibration_set);
+  offline::FlyOptions calibration_options = options;
+  if (!a.calibration_set.empty()) {
+    calibration_options.dynamics = offline::generation_dynamics(calibration_set);
+  }
   const std::unique_ptr<LoadedPolicy> loaded =
       load_policy({.model = a.model,
                    .pubkey = a.pubkey,
                    .kernel = a.kernel,
+                   .calibration_name = calibration_name,
                    .float_model_as_float = a.use_float},
-                  set.encounters, options, a.calibration_encounters);
+                  a.calibration_set.empty() ? set.encounters : calibration_set.encounters,
+                  calibration_options, a.calibration_encounters);
+  if (loaded->description.contains("quantization")) {
+    const nlohmann::json& q = loaded->description["quantization"];
+    std::cout << "quantized as acas export does: " << q["precision"].get<std::string>()
+              << " (asked " << q["precision_asked"].get<std::string>() << "), activation "
+              << q["activation"].get<std::string>() << ", calibrated on "
+              << q["calibration"]["count"] << " observations flying " << q["calibration"]["flown"]
+              << " encounters of " << calibration_name << "; same action as float on "
+              << 100.0 * q["action_agreement"].get<double>() << " % of " << q["check"]["count"]
+              << " held-out observations\n";
+  }
   if (a.use_float && loaded->description["path"] != "float") {
     throw std::invalid_argument(a.model + ": --float needs a float model; a blob is int8");
   }
@@ -136,8 +157,13 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_flag("--float", a->use_float,
                 "Fly the float network instead of the int8 runtime engine (float models only)");
+  cmd->add_option("--calibration-set", a->calibration_set,
+                  "A float model is quantized as acas export --calibration-encounters FILE does, "
+                  "on this set (default: the evaluated set)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--calibration-encounters", a->calibration_encounters,
-                  "Encounters whose observations calibrate the int8 quantization of a float model")
+                  "Encounters flown per half of the calibration set (export: "
+                  "--calibration-random / 40)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--kernel", a->kernel, "int8 kernel (default: the fastest this CPU runs)");
   cmd->add_option("--threads", a->threads, "Threads (0: all)");

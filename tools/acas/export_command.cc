@@ -12,6 +12,7 @@
 #include "offline/export/exporter.h"
 #include "offline/model/float_model_file.h"
 #include "offline/quantize/compare.h"
+#include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "runtime/core/blob/blob_format.h"
 #include "runtime/core/blob/blob_loader.h"
@@ -28,8 +29,8 @@ namespace acas::cli {
 namespace {
 
 struct ExportArgs {
-  std::string model, key, output, calibration_csv, calibration_encounters, activation = "search",
-                                                                           kernel;
+  std::string model, key, output, calibration_csv, calibration_encounters,
+      activation = "search", kernel, precision = "auto";
   std::size_t calibration_random = 10000;
   std::size_t check_random = 10000;
   std::size_t golden = 8;
@@ -57,6 +58,7 @@ offline::ExportSettings export_settings(const ExportArgs& a, const mlp::KernelOp
   offline::ExportSettings settings;
   settings.activation = a.activation;
   settings.percentile = a.percentile;
+  settings.precision = a.precision;
   settings.golden = a.golden;
   settings.kernel = &kernel;
   settings.provenance = std::move(provenance);
@@ -93,28 +95,6 @@ void enforce_gates(const std::vector<tune::GateResult>& results, const std::stri
   }
 }
 
-// Tensors and golden vectors (everything between the header and the manifest) of two blobs of
-// the same network: the blob written must be the one that was certified.
-std::span<const std::uint8_t> network_bytes(const std::vector<std::uint8_t>& blob_bytes) {
-  blob::BlobInfo info;
-  if (blob::peek(blob_bytes, &info) != blob::BlobStatus::kOk) {
-    throw std::runtime_error("export: the blob just written does not parse");
-  }
-  const std::size_t end = static_cast<std::size_t>(info.manifest.data() - blob_bytes.data());
-  return std::span(blob_bytes).subspan(blob::kHeaderBytes, end - blob::kHeaderBytes);
-}
-
-void check_same_network(const offline::ExportResult& certified,
-                        const offline::ExportResult& written) {
-  const auto a = network_bytes(certified.blob);
-  const auto b = network_bytes(written.blob);
-  if (!std::equal(a.begin(), a.end(), b.begin(), b.end())) {
-    throw std::runtime_error(
-        "export: quantizing the model again gave other weights than the certified ones; "
-        "nothing written (report this: quantization must be deterministic)");
-  }
-}
-
 tune::ExportGates gates_with_overrides(tune::ExportGates gates, const ExportArgs& a) {
   for (const std::string& g : a.gates) {
     tune::apply_gate_override(gates, g);
@@ -139,8 +119,8 @@ void run_export(const ExportArgs& a) {
   if (!a.calibration_encounters.empty()) {
     const offline::EncounterSet set = offline::load_encounter_set(a.calibration_encounters);
     calibration = offline::in_flight_calibration(
-        model, set.encounters, std::max<std::size_t>(1, a.calibration_random / 40), {},
-        a.calibration_encounters);
+        model, set.encounters, std::max<std::size_t>(1, a.calibration_random / 40),
+        offline::generation_dynamics(set), a.calibration_encounters);
   } else if (!a.calibration_csv.empty()) {
     calibration.inputs = csv_matrix(a.calibration_csv, model.input_dim());
     calibration.inputs_source = {
@@ -158,19 +138,17 @@ void run_export(const ExportArgs& a) {
   offline::ExportSettings settings = export_settings(
       a, kernel,
       provenance({{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}}));
-  offline::ExportResult result = offline::export_blob(model, calibration, key, settings);
+  const offline::PreparedExport prepared = offline::prepare_export(model, calibration, settings);
 #ifdef ACAS_HAVE_TUNE
   const std::vector<tune::GateResult> results =
-      tune::check_gates(gates, {std::nullopt, result.report.agreement_rate, std::nullopt});
+      tune::check_gates(gates, {std::nullopt, prepared.report.agreement_rate, std::nullopt});
   enforce_gates(results, a.output);
   if (!results.empty()) {
     settings.provenance["gates"] = tune::to_json(results);
-    const offline::ExportResult certified = std::move(result);
-    result = offline::export_blob(model, calibration, key, settings);
-    check_same_network(certified, result);
   }
 #endif
-  write_blob_file(a.output, result, calibration, key);
+  write_blob_file(a.output, offline::seal_export(model, prepared, calibration, key, settings),
+                  calibration, key);
 }
 
 #ifdef ACAS_HAVE_TUNE
@@ -216,12 +194,16 @@ void run_study_export(const ExportArgs& a) {
                                   {"seed_index", m.run.seed_index},
                                   {"float_model", m.model_path.string()},
                                   {"sha256", m.model_sha256}}));
-  const offline::ExportResult certified = offline::export_blob(m.model, calibration, key, settings);
+  // One quantization; the network is sealed once to be flown as the flight computer loads it and
+  // once more, after the gates, with the provenance that records them.
+  const offline::PreparedExport prepared = offline::prepare_export(m.model, calibration, settings);
+  const offline::ExportResult flown =
+      offline::seal_export(m.model, prepared, calibration, key, settings);
   const offline::Metrics metrics = tune::fly_run_evaluation(
-      offline::blob_policy(certified.blob, key.public_key, kernel), evaluation, 0);
+      offline::blob_policy(flown.blob, key.public_key, kernel), evaluation, 0);
   print_int8_metrics(metrics, m);
   const std::vector<tune::GateResult> results =
-      tune::check_gates(gates, {metrics, certified.report.agreement_rate, m.trial.unstable});
+      tune::check_gates(gates, {metrics, prepared.report.agreement_rate, m.trial.unstable});
   enforce_gates(results, a.output);
 
   nlohmann::json p = tune::trial_provenance(store, m);
@@ -234,9 +216,8 @@ void run_study_export(const ExportArgs& a) {
   p["toolchain"] = settings.provenance.at("toolchain");
   p["created_utc"] = settings.provenance.at("created_utc");
   settings.provenance["provenance"] = p;
-  const offline::ExportResult result = offline::export_blob(m.model, calibration, key, settings);
-  check_same_network(certified, result);
-  write_blob_file(a.output, result, calibration, key);
+  write_blob_file(a.output, offline::seal_export(m.model, prepared, calibration, key, settings),
+                  calibration, key);
 }
 #endif
 
@@ -277,6 +258,10 @@ void add_export_command(CLI::App& app) {
       "Activation calibration: search (default: best of a validated grid), max or percentile");
   cmd->add_option("--percentile", a->percentile, "Percentile for --activation percentile")
       ->check(CLI::Range(50.0, 100.0));
+  cmd->add_option("--precision", a->precision,
+                  "auto (default: int8 where it agrees with the float network on 99.95 % of the "
+                  "quantizer's validation inputs, else int16), int8 or int16")
+      ->check(CLI::IsMember({"auto", "int8", "int16"}));
   cmd->add_option("--kernel", a->kernel, "Kernel for the report (default: fastest)");
 #ifdef ACAS_HAVE_TUNE
   auto* study = cmd->add_option("--study", a->study,

@@ -72,9 +72,13 @@ void run_policy_plot(PolicyPlotArgs& a) {
       offline::UniformEncounterConfig{}, dynamics, a.calibration_encounters, std::nullopt, 1, 0);
   offline::FlyOptions options;
   options.dynamics = dynamics;
-  const std::unique_ptr<LoadedPolicy> loaded = load_policy(
-      {.model = a.model, .pubkey = a.pubkey, .kernel = a.kernel, .float_model_as_float = !a.int8},
-      calibration.encounters, options, a.calibration_encounters);
+  const std::unique_ptr<LoadedPolicy> loaded =
+      load_policy({.model = a.model,
+                   .pubkey = a.pubkey,
+                   .kernel = a.kernel,
+                   .calibration_name = "uniform generator, seed 1",
+                   .float_model_as_float = !a.int8},
+                  calibration.encounters, options, a.calibration_encounters);
   const offline::PolicyFactory& policy = loaded->policy;
   const std::string title =
       std::filesystem::path(a.model).filename().string() + ": " + policy()->describe();

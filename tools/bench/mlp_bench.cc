@@ -1,11 +1,13 @@
-// The paper's network (25 -> 7 x 512 -> 9, random int8 weights) on every int8 kernel this CPU
-// runs, beside three baselines of the same shape:
+// The paper's network (25 -> 7 x 512 -> 9, random weights) on every kernel this CPU runs, in both
+// precisions (int8/, int16/: mlp::Precision), beside baselines of the same shape:
 //   eigen_f32    Eigen float32 (preallocated, noalias products, ReLU), built with -march=native
 //   naive_f32    a plain float triple loop
-//   stream_read  AVX-512 loads of exactly as many bytes as the packed int8 weights: the floor
-//                that batch 1, which must read every weight once per inference, cannot beat.
-// The int8 paths time Engine::run_quantized (int8 inputs in, int32 accumulators out), i.e. the
-// kernels and the engine's layer loop without the float input normalisation (25 values a row).
+//   stream_read  the widest vector loads this build has (AVX-512, AVX2, NEON, else 64-bit words)
+//                of exactly as many bytes as the packed int8 weights: the floor that batch 1,
+//                which must read every weight once per inference, cannot beat;
+//                stream_read16 the same for the int16 weights (twice the bytes).
+// The quantized paths time Engine::run_quantized (quantized inputs in, int32 accumulators out),
+// i.e. the kernels and the engine's layer loop without the float input normalisation.
 //
 // Every benchmark reports `per_inference` (seconds per batch row) and items/s = batch rows/s;
 // stream_read reports bytes/s. tools/bench/ratios.py prints the ratios from
@@ -17,16 +19,22 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#if defined(__x86_64__)
 #include <immintrin.h>
+#elif defined(__aarch64__)
+#include <arm_neon.h>
+#endif
 
 #include <Eigen/Core>
 #pragma GCC diagnostic pop
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "runtime/core/mlp/dispatch.h"
@@ -50,11 +58,19 @@ const acas::offline::QuantizedModel& paper_model() {
   return model;
 }
 
-// Packed int8 weight bytes of the whole network, the same for every optimized kernel.
-std::size_t packed_weight_bytes() {
+const acas::offline::QuantizedModel& paper_model16() {
+  static const acas::offline::QuantizedModel model =
+      acas::testing::random_network16(kPaperDims, kSeed);
+  return model;
+}
+
+// Packed weight bytes of the whole network, the same for every optimized kernel.
+std::size_t packed_weight_bytes(acas::mlp::Precision precision) {
   std::size_t bytes = 0;
   for (const auto& layer : paper_model().layers) {
-    bytes += acas::mlp::packed::weight_bytes(layer.inputs, layer.outputs);
+    bytes += precision == acas::mlp::Precision::kInt16
+                 ? acas::mlp::packed::weight_bytes16(layer.inputs, layer.outputs)
+                 : acas::mlp::packed::weight_bytes(layer.inputs, layer.outputs);
   }
   return bytes;
 }
@@ -77,10 +93,12 @@ struct AlignedBytes {
   std::size_t size;
 };
 
-void bm_int8(benchmark::State& state, KernelId id) {
+template <acas::mlp::Precision P>
+void bm_quantized(benchmark::State& state, KernelId id) {
+  constexpr bool kWide = P == acas::mlp::Precision::kInt16;
   const auto batch = static_cast<std::size_t>(state.range(0));
   const KernelOps& kernel = *acas::mlp::kernel_ops(id);
-  const acas::mlp::ModelView view = paper_model().view();
+  const acas::mlp::ModelView view = (kWide ? paper_model16() : paper_model()).view();
   AlignedBytes arena(acas::mlp::arena_bytes_needed(view, kernel));
   Engine engine;
   if (engine.init(view, kernel, std::span<std::byte>(arena.data, arena.size)) !=
@@ -88,11 +106,18 @@ void bm_int8(benchmark::State& state, KernelId id) {
     state.SkipWithError("engine init failed");
     return;
   }
-  const auto bytes = acas::testing::random_inputs(batch, kPaperDims.front(), kSeed + 1);
-  const std::vector<std::int8_t> x(bytes.begin(), bytes.end());  // first-layer inputs are int8
+  using Input = std::conditional_t<kWide, std::int16_t, std::int8_t>;
+  std::vector<Input> x;
+  if constexpr (kWide) {
+    x = acas::testing::random_inputs16(batch, kPaperDims.front(), kSeed + 1);
+  } else {
+    const auto bytes = acas::testing::random_inputs(batch, kPaperDims.front(), kSeed + 1);
+    x.assign(bytes.begin(), bytes.end());  // first-layer inputs are int8
+  }
   std::vector<std::int32_t> acc(batch * engine.output_dim());
   for (auto _ : state) {
-    if (engine.run_quantized(x, batch, acc) != acas::mlp::EngineStatus::kOk) {
+    if (engine.run_quantized(std::span<const Input>(x), batch, acc) !=
+        acas::mlp::EngineStatus::kOk) {
       state.SkipWithError("run_quantized failed");
       return;
     }
@@ -196,34 +221,61 @@ void bm_naive(benchmark::State& state) {
   set_per_inference(state, batch);
 }
 
-// Reads the whole buffer with 64-byte loads into 8 independent accumulators (the sum is consumed,
-// so the loads cannot be dropped): what batch 1 costs if the arithmetic were free.
-void bm_stream(benchmark::State& state) {
-  const std::size_t bytes = packed_weight_bytes();
+// Reads the whole buffer with the widest loads the build has into 8 independent accumulators (the
+// sum is consumed, so the loads cannot be dropped): what batch 1 costs if the arithmetic were
+// free. One 64-byte block is one zmm, two ymm, four NEON q registers, or eight 64-bit words.
+inline void add_block(std::uint64_t* acc, const std::byte* block) {
+#if defined(__AVX512F__)
+  __m512i sum = _mm512_loadu_si512(acc);
+  sum = _mm512_add_epi64(sum, _mm512_load_si512(block));
+  _mm512_storeu_si512(acc, sum);
+#elif defined(__AVX2__)
+  for (int h = 0; h < 2; ++h) {
+    auto* a = reinterpret_cast<__m256i*>(acc + 4 * h);
+    const auto* b = reinterpret_cast<const __m256i*>(block + 32 * h);
+    _mm256_storeu_si256(a, _mm256_add_epi64(_mm256_loadu_si256(a), _mm256_load_si256(b)));
+  }
+#elif defined(__aarch64__)
+  for (int q = 0; q < 4; ++q) {
+    vst1q_u64(acc + 2 * q,
+              vaddq_u64(vld1q_u64(acc + 2 * q),
+                        vld1q_u64(reinterpret_cast<const std::uint64_t*>(block + 16 * q))));
+  }
+#else
+  for (int w = 0; w < 8; ++w) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, block + 8 * w, sizeof(v));
+    acc[w] += v;
+  }
+#endif
+}
+
+void bm_stream(benchmark::State& state, acas::mlp::Precision precision) {
+  const std::size_t bytes = packed_weight_bytes(precision);
   AlignedBytes buffer(bytes);
   for (std::size_t i = 0; i < bytes; ++i) {
     buffer.data[i] = static_cast<std::byte>(i * 131 + 7);
   }
-  const auto* p = reinterpret_cast<const std::int8_t*>(buffer.data);
   const std::size_t blocks = bytes / 64;
   for (auto _ : state) {
-    __m512i acc[8];
-    for (auto& a : acc) {
-      a = _mm512_setzero_si512();
-    }
+    // 8 blocks side by side: 8 independent chains, as the kernels' split accumulators.
+    alignas(64) std::uint64_t acc[8][8] = {};
     std::size_t i = 0;
     for (; i + 8 <= blocks; i += 8) {
       for (int k = 0; k < 8; ++k) {
-        acc[k] = _mm512_add_epi32(acc[k], _mm512_load_si512(p + (i + k) * 64));
+        add_block(acc[k], buffer.data + (i + k) * 64);
       }
     }
     for (; i < blocks; ++i) {
-      acc[0] = _mm512_add_epi32(acc[0], _mm512_load_si512(p + i * 64));
+      add_block(acc[0], buffer.data + i * 64);
     }
-    for (int k = 1; k < 8; ++k) {
-      acc[0] = _mm512_add_epi32(acc[0], acc[k]);
+    std::uint64_t total = 0;
+    for (const auto& a : acc) {
+      for (const std::uint64_t v : a) {
+        total += v;
+      }
     }
-    benchmark::DoNotOptimize(acc[0]);
+    benchmark::DoNotOptimize(total);
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes));
   set_per_inference(state, 1);
@@ -242,11 +294,15 @@ int main(int argc, char** argv) {
     if (!acas::mlp::kernel_available(id, cpu)) {
       continue;
     }
-    auto* bm = benchmark::RegisterBenchmark(
-        (std::string("int8/") + acas::mlp::to_string(id)).c_str(), bm_int8, id);
-    bm->ArgName("batch");
-    for (std::size_t batch : kBatches) {
-      bm->Arg(static_cast<std::int64_t>(batch));
+    for (auto* bm :
+         {benchmark::RegisterBenchmark((std::string("int8/") + acas::mlp::to_string(id)).c_str(),
+                                       bm_quantized<acas::mlp::Precision::kInt8>, id),
+          benchmark::RegisterBenchmark((std::string("int16/") + acas::mlp::to_string(id)).c_str(),
+                                       bm_quantized<acas::mlp::Precision::kInt16>, id)}) {
+      bm->ArgName("batch");
+      for (std::size_t batch : kBatches) {
+        bm->Arg(static_cast<std::int64_t>(batch));
+      }
     }
   }
   for (auto* bm : {benchmark::RegisterBenchmark("eigen_f32", bm_eigen),
@@ -256,8 +312,12 @@ int main(int argc, char** argv) {
       bm->Arg(static_cast<std::int64_t>(batch));
     }
   }
-  benchmark::RegisterBenchmark("stream_read", bm_stream);
-  benchmark::AddCustomContext("packed_weight_bytes", std::to_string(packed_weight_bytes()));
+  benchmark::RegisterBenchmark("stream_read", bm_stream, acas::mlp::Precision::kInt8);
+  benchmark::RegisterBenchmark("stream_read16", bm_stream, acas::mlp::Precision::kInt16);
+  benchmark::AddCustomContext("packed_weight_bytes",
+                              std::to_string(packed_weight_bytes(acas::mlp::Precision::kInt8)));
+  benchmark::AddCustomContext("packed_weight_bytes16",
+                              std::to_string(packed_weight_bytes(acas::mlp::Precision::kInt16)));
   benchmark::AddCustomContext("eigen_simd", Eigen::SimdInstructionSetsInUse());
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) {

@@ -49,25 +49,30 @@ def main(argv):
             extra = f"   {bps / 1e9:6.1f} GB/s"
         print(f"  {name:28s} {fmt_time(t[name])}{extra}")
 
-    stream = t.get("stream_read")
-    kernels = sorted({n.split("/")[1] for n in t if n.startswith("int8/")})
-    print()
-    print(f"{'kernel':12s} {'b1 / stream':>12s} {'eigen/int8 b1':>14s} {'eigen/int8 b32':>15s}"
-          f" {'naive/int8 b1':>14s}")
-    for k in kernels:
-        b1 = t.get(f"int8/{k}/batch:1")
-        b32 = t.get(f"int8/{k}/batch:32")
-        e1 = t.get("eigen_f32/batch:1")
-        e32 = t.get("eigen_f32/batch:32")
-        n1 = t.get("naive_f32/batch:1")
+    def ratio(a, b):
+        return f"{a / b:.2f}x" if a and b else "-"
 
-        def ratio(a, b):
-            return f"{a / b:.2f}x" if a and b else "-"
-
-        print(f"{k:12s} {ratio(b1, stream):>12s} {ratio(e1, b1):>14s} {ratio(e32, b32):>15s}"
-              f" {ratio(n1, b1):>14s}")
+    e1 = t.get("eigen_f32/batch:1")
+    e32 = t.get("eigen_f32/batch:32")
+    n1 = t.get("naive_f32/batch:1")
+    for prec, stream_name in (("int8", "stream_read"), ("int16", "stream_read16")):
+        stream = t.get(stream_name)
+        kernels = sorted({n.split("/")[1] for n in t if n.startswith(prec + "/")})
+        if not kernels:
+            continue
+        print()
+        print(f"{prec + ' kernel':14s} {'b1 / stream':>12s} {'eigen/q b1':>11s} {'eigen/q b32':>12s}"
+              f" {'naive/q b1':>11s} {'int16/int8 b1':>14s} {'int16/int8 b32':>15s}")
+        for k in kernels:
+            b1 = t.get(f"{prec}/{k}/batch:1")
+            b32 = t.get(f"{prec}/{k}/batch:32")
+            cost1 = ratio(b1, t.get(f"int8/{k}/batch:1")) if prec == "int16" else ""
+            cost32 = ratio(b32, t.get(f"int8/{k}/batch:32")) if prec == "int16" else ""
+            print(f"{k:14s} {ratio(b1, stream):>12s} {ratio(e1, b1):>11s} {ratio(e32, b32):>12s}"
+                  f" {ratio(n1, b1):>11s} {cost1:>14s} {cost32:>15s}")
     print()
-    print("goals: b1/stream <= 1.3x, eigen/int8 b1 >= 4x, eigen/int8 b32 >= 6x")
+    print("goals: b1/stream <= 1.1x, eigen/int8 b1 >= 4x, eigen/int8 b32 >= 6x; "
+          "stream is the weight bytes of that precision")
     return 0
 
 

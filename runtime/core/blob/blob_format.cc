@@ -19,7 +19,8 @@ constexpr std::size_t kOffManifestBytes = 20;
 constexpr std::size_t kOffDims = 24;
 constexpr std::size_t kOffInputScale = kOffDims + 2 * (config::kMaxLayers + 1);  // 42
 constexpr std::size_t kOffKeyId = kOffInputScale + 4;                            // 46
-constexpr std::size_t kOffReserved = kOffKeyId + kKeyIdBytes;                    // 54
+constexpr std::size_t kOffPrecision = kOffKeyId + kKeyIdBytes;                   // 54
+constexpr std::size_t kOffReserved = kOffPrecision + 1;                          // 55
 static_assert(kOffReserved <= kHeaderBytes);
 
 template <typename T>
@@ -55,6 +56,7 @@ void encode_header(const Header& header, std::span<std::uint8_t, kHeaderBytes> o
   }
   put(out, kOffInputScale, header.input_scale);
   std::memcpy(out.data() + kOffKeyId, header.key_id.data(), kKeyIdBytes);
+  put(out, kOffPrecision, header.precision);
 }
 
 Header decode_header(std::span<const std::uint8_t, kHeaderBytes> bytes) {
@@ -71,6 +73,7 @@ Header decode_header(std::span<const std::uint8_t, kHeaderBytes> bytes) {
   }
   h.input_scale = get<float>(bytes, kOffInputScale);
   std::memcpy(h.key_id.data(), bytes.data() + kOffKeyId, kKeyIdBytes);
+  h.precision = get<std::uint8_t>(bytes, kOffPrecision);
   return h;
 }
 
@@ -81,6 +84,13 @@ BlobStatus check_header(const Header& header, std::span<const std::uint8_t, kHea
     }
   }
   if (header.output_rule > static_cast<std::uint8_t>(mlp::OutputRule::kArgMin)) {
+    return BlobStatus::kBadHeader;
+  }
+  // v1 reserved the precision byte; v2 knows two precisions.
+  const std::uint8_t highest = header.format_version >= 2
+                                   ? static_cast<std::uint8_t>(mlp::Precision::kInt16)
+                                   : static_cast<std::uint8_t>(mlp::Precision::kInt8);
+  if (header.precision > highest) {
     return BlobStatus::kBadHeader;
   }
   if (header.num_layers == 0 || header.num_layers > config::kMaxLayers) {
@@ -104,6 +114,12 @@ BlobStatus check_header(const Header& header, std::span<const std::uint8_t, kHea
   return BlobStatus::kOk;
 }
 
+std::size_t weight_element_bytes(const Header& header) {
+  return header.precision == static_cast<std::uint8_t>(mlp::Precision::kInt16)
+             ? sizeof(std::int16_t)
+             : sizeof(std::int8_t);
+}
+
 Layout compute_layout(const Header& header) {
   Layout layout;
   std::size_t cursor = kHeaderBytes;
@@ -119,7 +135,7 @@ Layout compute_layout(const Header& header) {
   for (std::size_t l = 0; l < header.num_layers; ++l) {
     const std::size_t inputs = header.dims[l];
     const std::size_t outputs = header.dims[l + 1];
-    layout.layers[l][kWeights] = place(inputs * outputs);
+    layout.layers[l][kWeights] = place(inputs * outputs * weight_element_bytes(header));
     layout.layers[l][kBias] = place(outputs * 4);
     layout.layers[l][kParamA] = place(outputs * 4);
     layout.layers[l][kParamB] = place(outputs * 4);

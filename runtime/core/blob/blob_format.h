@@ -1,6 +1,7 @@
-// The weight blob, format v1: constants, the header codec and the section layout. schemas/blob.md
-// is the normative description; this file and that one change together. The writer (offline/
-// export) and the loader (blob_loader.h) both use this code, so they cannot disagree on a byte.
+// The weight blob, format v2 (v1 still read): constants, the header codec and the section layout.
+// schemas/blob.md is the normative description; this file and that one change together. The writer
+// (offline/ export) and the loader (blob_loader.h) both use this code, so they cannot disagree on a
+// byte.
 #pragma once
 
 #include <array>
@@ -19,7 +20,12 @@ static_assert(std::endian::native == std::endian::little,
               "the blob is little-endian and is read in place");
 
 inline constexpr std::array<std::uint8_t, 8> kMagic = {'A', 'C', 'A', 'S', 'B', 'L', 'O', 'B'};
-inline constexpr std::uint16_t kFormatVersion = 1;
+// v2 added the precision byte (v1's first reserved byte, zero there: a v1 blob is kInt8).
+inline constexpr std::uint16_t kFormatVersion = 2;
+inline constexpr std::uint16_t kOldestFormatVersion = 1;
+inline bool format_version_supported(std::uint16_t version) {
+  return version >= kOldestFormatVersion && version <= kFormatVersion;
+}
 inline constexpr std::size_t kHeaderBytes = 128;
 inline constexpr std::size_t kSectionAlignment = 64;
 
@@ -43,6 +49,7 @@ struct Header {
       dims{};  // input width, then each layer's outputs
   float input_scale = 0.0F;
   KeyId key_id{};
+  std::uint8_t precision = 0;  // mlp::Precision; v2 only (0 in v1)
 };
 
 void encode_header(const Header& header, std::span<std::uint8_t, kHeaderBytes> out);
@@ -71,6 +78,9 @@ struct Layout {
   std::size_t trailer_offset = 0;
   std::size_t total_bytes = 0;
 };
+
+// Bytes of one weight: 1 (kInt8) or 2 (kInt16).
+std::size_t weight_element_bytes(const Header& header);
 
 // The layout is a pure function of the header: offsets are never read from the file. Only valid
 // for a header that passed check_header (so no size can overflow).

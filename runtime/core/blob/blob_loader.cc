@@ -27,7 +27,7 @@ BlobStatus check_envelope(std::span<const std::uint8_t> blob) {
     return BlobStatus::kBadMagic;
   }
   const Header h = decode_header(header_bytes(blob));
-  if (h.format_version != kFormatVersion) {
+  if (!format_version_supported(h.format_version)) {
     return BlobStatus::kUnsupportedVersion;
   }
   if (blob.size() < h.total_bytes || h.total_bytes < kMinBlobBytes) {
@@ -97,6 +97,7 @@ mlp::ModelView make_view(std::span<const std::uint8_t> blob, const Header& h,
   mlp::ModelView view;
   view.num_layers = h.num_layers;
   view.rule = static_cast<mlp::OutputRule>(h.output_rule);
+  view.precision = static_cast<mlp::Precision>(h.precision);
   view.input = mlp::InputView{tensor<float>(blob, layout.input[kInputLo]),
                               tensor<float>(blob, layout.input[kInputHi]),
                               tensor<float>(blob, layout.input[kInputMean]),
@@ -107,7 +108,11 @@ mlp::ModelView make_view(std::span<const std::uint8_t> blob, const Header& h,
     mlp::LayerView& layer = view.layers[l];
     layer.inputs = h.dims[l];
     layer.outputs = h.dims[l + 1];
-    layer.weights = tensor<std::int8_t>(blob, s[kWeights]);
+    if (view.precision == mlp::Precision::kInt16) {
+      layer.weights16 = tensor<std::int16_t>(blob, s[kWeights]);
+    } else {
+      layer.weights = tensor<std::int8_t>(blob, s[kWeights]);
+    }
     layer.bias = tensor<std::int32_t>(blob, s[kBias]);
     if (hidden) {
       layer.multiplier = tensor<std::int32_t>(blob, s[kParamA]);
@@ -130,7 +135,7 @@ BlobStatus peek(std::span<const std::uint8_t> blob, BlobInfo* info) {
     return BlobStatus::kBadMagic;
   }
   info->header = decode_header(header_bytes(blob));
-  if (info->header.format_version != kFormatVersion) {
+  if (!format_version_supported(info->header.format_version)) {
     return BlobStatus::kUnsupportedVersion;
   }
   const BlobStatus status = check_header(info->header, header_bytes(blob));

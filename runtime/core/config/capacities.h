@@ -24,11 +24,16 @@ inline constexpr std::size_t kMaxTrustedKeys = 4;
 // CAN receive filters (id, mask) one transport holds: the identifiers the flight code consumes.
 inline constexpr std::size_t kMaxCanFilters = 16;
 
-// Optimized kernels pack weights in blocks of 16 output rows x 4 inputs (see mlp/kernel.h); the
+// Optimized kernels pack weights in blocks of 16 output rows x 4 int8 (or 2 int16) inputs (see
+// mlp/kernel.h); the
 // arena budget below holds the largest network in that layout plus per-row parameters and the
 // two ping-pong activation buffers.
 inline constexpr std::size_t kRowBlock = 16;
 inline constexpr std::size_t kColBlock = 4;
+// Precision::kInt16 blocks: 16 rows x 2 int16 inputs, the same 64 bytes.
+inline constexpr std::size_t kColBlock16 = 2;
+// Bytes of the widest weight and activation element (int16 in Precision::kInt16).
+inline constexpr std::size_t kMaxElementBytes = 2;
 inline constexpr std::size_t kAlignment = 64;
 
 constexpr std::size_t round_up(std::size_t value, std::size_t multiple) {
@@ -36,11 +41,12 @@ constexpr std::size_t round_up(std::size_t value, std::size_t multiple) {
 }
 
 inline constexpr std::size_t kMaxPackedWeightBytes =
-    kMaxLayers * round_up(kMaxWidth, kRowBlock) * round_up(kMaxWidth, kColBlock);
+    kMaxLayers * round_up(kMaxWidth, kRowBlock) * round_up(kMaxWidth, kColBlock) * kMaxElementBytes;
 // bias, multiplier, shift (int32 each) and output scale/offset (float) per row, per layer.
 inline constexpr std::size_t kMaxRowParamBytes =
     kMaxLayers * 5 * 4 * round_up(kMaxWidth, kRowBlock) + kMaxLayers * 5 * kAlignment;
-inline constexpr std::size_t kActivationRowBytes = round_up(kMaxWidth, kAlignment);
+inline constexpr std::size_t kActivationRowBytes =
+    round_up(kMaxWidth * kMaxElementBytes, kAlignment);
 inline constexpr std::size_t kMaxActivationBytes = 2 * kMaxBatch * kActivationRowBytes;
 inline constexpr std::size_t kMaxAccumulatorBytes = kMaxBatch * kMaxWidth * 4;
 

@@ -67,7 +67,37 @@ std::size_t max_width(const ModelView& model) {
   return width;
 }
 
-EngineStatus validate_layer(const LayerView& layer, bool is_output) {
+EngineStatus validate_weights(const LayerView& layer, Precision precision, bool signed_inputs) {
+  const std::size_t weight_count = std::size_t{layer.inputs} * layer.outputs;
+  if (precision == Precision::kInt8) {
+    if (layer.weights == nullptr) {
+      return EngineStatus::kMissingTensor;
+    }
+    for (std::size_t i = 0; i < weight_count; ++i) {
+      if (layer.weights[i] < -kMaxAbsWeight) {
+        return EngineStatus::kWeightOutOfRange;
+      }
+    }
+    return EngineStatus::kOk;
+  }
+  if (layer.weights16 == nullptr) {
+    return EngineStatus::kMissingTensor;
+  }
+  for (std::size_t i = 0; i < weight_count; ++i) {
+    if (layer.weights16[i] < -kMaxAbsWeight16) {
+      return EngineStatus::kWeightOutOfRange;
+    }
+  }
+  for (std::size_t o = 0; o < layer.outputs; ++o) {
+    if (row_accumulator_bound(layer, o, signed_inputs) > kMaxAccumulator) {
+      return EngineStatus::kAccumulatorBoundExceeded;
+    }
+  }
+  return EngineStatus::kOk;
+}
+
+EngineStatus validate_layer(const LayerView& layer, Precision precision, bool is_output,
+                            bool signed_inputs) {
   if (layer.inputs == 0 || layer.outputs == 0 || layer.inputs > kMaxWidth ||
       layer.outputs > kMaxWidth) {
     return EngineStatus::kWidthOverCapacity;
@@ -75,17 +105,11 @@ EngineStatus validate_layer(const LayerView& layer, bool is_output) {
   const bool params_present = is_output
                                   ? (layer.out_scale != nullptr && layer.out_offset != nullptr)
                                   : (layer.multiplier != nullptr && layer.shift != nullptr);
-  if (layer.weights == nullptr || layer.bias == nullptr || !params_present) {
+  if (layer.bias == nullptr || !params_present) {
     return EngineStatus::kMissingTensor;
   }
-  const std::size_t weight_count = std::size_t{layer.inputs} * layer.outputs;
-  for (std::size_t i = 0; i < weight_count; ++i) {
-    if (layer.weights[i] < -kMaxAbsWeight) {
-      return EngineStatus::kWeightOutOfRange;
-    }
-  }
   for (std::size_t o = 0; o < layer.outputs; ++o) {
-    if (layer.bias[o] < -kMaxAbsBias || layer.bias[o] > kMaxAbsBias) {
+    if (layer.bias[o] < -max_abs_bias(precision) || layer.bias[o] > max_abs_bias(precision)) {
       return EngineStatus::kBiasOutOfRange;
     }
     if (!is_output &&
@@ -97,7 +121,7 @@ EngineStatus validate_layer(const LayerView& layer, bool is_output) {
                     !finite_all(layer.out_offset, layer.outputs))) {
     return EngineStatus::kRequantOutOfRange;
   }
-  return EngineStatus::kOk;
+  return validate_weights(layer, precision, signed_inputs);
 }
 
 EngineStatus validate_input(const InputView& input, std::size_t dim) {
@@ -119,13 +143,25 @@ EngineStatus validate_input(const InputView& input, std::size_t dim) {
 
 // The arena plan, computed once so that arena_bytes_needed and init can never disagree.
 struct Plan {
-  std::size_t activation_stride;
+  std::size_t activation_stride;  // elements
+  std::size_t activation_bytes;   // one buffer: kMaxBatch rows
   std::size_t accumulator_stride;
 };
 
+std::size_t element_bytes(Precision precision) {
+  return precision == Precision::kInt16 ? sizeof(std::int16_t) : sizeof(std::uint8_t);
+}
+
 Plan make_plan(const ModelView& model) {
-  return Plan{round_up(max_width(model), kAlignment),
+  const std::size_t elements = element_bytes(model.precision);
+  const std::size_t stride = round_up(max_width(model) * elements, kAlignment) / elements;
+  return Plan{stride, kMaxBatch * stride * elements,
               round_up(model.layers[model.num_layers - 1].outputs, kRowBlock)};
+}
+
+std::size_t weight_bytes(const KernelOps& kernel, Precision precision, const LayerView& layer) {
+  return precision == Precision::kInt16 ? kernel.weight_bytes16(layer.inputs, layer.outputs)
+                                        : kernel.weight_bytes(layer.inputs, layer.outputs);
 }
 
 }  // namespace
@@ -149,7 +185,7 @@ const char* to_string(EngineStatus status) {
     case EngineStatus::kWeightOutOfRange:
       return "weight outside [-127, 127]";
     case EngineStatus::kBiasOutOfRange:
-      return "bias outside [-2^24, 2^24]";
+      return "bias outside [-2^24, 2^24] (int16: [-2^30, 2^30])";
     case EngineStatus::kRequantOutOfRange:
       return "requantization parameter out of range";
     case EngineStatus::kInputTransformInvalid:
@@ -158,6 +194,12 @@ const char* to_string(EngineStatus status) {
       return "arena too small";
     case EngineStatus::kBatchOverCapacity:
       return "batch over kMaxBatch or buffer too small";
+    case EngineStatus::kQuantizedInputOutOfRange:
+      return "quantized input is the most negative value of its type";
+    case EngineStatus::kBadPrecision:
+      return "unknown precision";
+    case EngineStatus::kAccumulatorBoundExceeded:
+      return "int16 row could overflow its int32 accumulator";
   }
   return "unknown engine status";
 }
@@ -169,12 +211,16 @@ EngineStatus validate(const ModelView& model) {
   if (model.num_layers > kMaxLayers) {
     return EngineStatus::kTooManyLayers;
   }
+  if (model.precision != Precision::kInt8 && model.precision != Precision::kInt16) {
+    return EngineStatus::kBadPrecision;
+  }
   for (std::size_t l = 0; l < model.num_layers; ++l) {
     const LayerView& layer = model.layers[l];
     if (l > 0 && layer.inputs != model.layers[l - 1].outputs) {
       return EngineStatus::kLayerChainMismatch;
     }
-    const EngineStatus status = validate_layer(layer, l + 1 == model.num_layers);
+    const EngineStatus status =
+        validate_layer(layer, model.precision, l + 1 == model.num_layers, l == 0);
     if (status != EngineStatus::kOk) {
       return status;
     }
@@ -195,12 +241,12 @@ bool carve(const ModelView& model, const KernelOps& kernel, ArenaCarver& carver,
   for (std::size_t l = 0; l < model.num_layers; ++l) {
     const LayerView& src = model.layers[l];
     const std::size_t rows = round_up(src.outputs, kRowBlock);
-    visit.layer(l, carver.take_array<std::int8_t>(kernel.weight_bytes(src.inputs, src.outputs)),
+    visit.layer(l, carver.take(weight_bytes(kernel, model.precision, src)),
                 carver.take_array<std::int32_t>(rows), carver.take_array<std::int32_t>(rows),
                 carver.take_array<std::int32_t>(rows));
   }
-  visit.buffers(plan, carver.take_array<std::uint8_t>(kMaxBatch * plan.activation_stride),
-                carver.take_array<std::uint8_t>(kMaxBatch * plan.activation_stride),
+  visit.buffers(plan, carver.take_array<std::uint8_t>(plan.activation_bytes),
+                carver.take_array<std::uint8_t>(plan.activation_bytes),
                 carver.take_array<std::int32_t>(kMaxBatch * plan.accumulator_stride));
   return !carver.overflowed();
 }
@@ -208,7 +254,7 @@ bool carve(const ModelView& model, const KernelOps& kernel, ArenaCarver& carver,
 struct MeasureOnly {
   void input(std::byte*) {}
   void output(float*, float*) {}
-  void layer(std::size_t, std::int8_t*, std::int32_t*, std::int32_t*, std::int32_t*) {}
+  void layer(std::size_t, std::byte*, std::int32_t*, std::int32_t*, std::int32_t*) {}
   void buffers(const Plan&, std::uint8_t*, std::uint8_t*, std::int32_t*) {}
 };
 
@@ -221,14 +267,28 @@ std::size_t arena_bytes_needed(const ModelView& model, const KernelOps& kernel) 
   return carver.used() + kAlignment;  // slack for an arena that does not start aligned
 }
 
-std::int8_t quantize_input(float x, float lo, float hi, float mean, float range, float scale) {
+namespace {
+
+float quantize_input_to(float x, float lo, float hi, float mean, float range, float scale,
+                        float limit) {
   if (std::isnan(x)) {
-    return 0;  // no information: the normalised mean
+    return 0.0F;  // no information: the normalised mean
   }
   const float clamped = x < lo ? lo : (x > hi ? hi : x);
   float v = (clamped - mean) / range / scale;
-  v = v > 127.0F ? 127.0F : (v < -127.0F ? -127.0F : v);
-  return static_cast<std::int8_t>(std::round(v));  // std::round: half away from zero, exact
+  v = v > limit ? limit : (v < -limit ? -limit : v);
+  return std::round(v);  // std::round: half away from zero, exact
+}
+
+}  // namespace
+
+std::int8_t quantize_input(float x, float lo, float hi, float mean, float range, float scale) {
+  return static_cast<std::int8_t>(quantize_input_to(x, lo, hi, mean, range, scale, 127.0F));
+}
+
+std::int16_t quantize_input16(float x, float lo, float hi, float mean, float range, float scale) {
+  return static_cast<std::int16_t>(
+      quantize_input_to(x, lo, hi, mean, range, scale, static_cast<float>(kMaxAbsWeight16)));
 }
 
 std::uint16_t select_output(std::span<const float> q, OutputRule rule) {
@@ -278,7 +338,7 @@ EngineStatus Engine::init(const ModelView& model, const KernelOps& kernel,
       engine.out_scale_ = scale;
       engine.out_offset_ = offset;
     }
-    void layer(std::size_t l, std::int8_t* weights, std::int32_t* bias, std::int32_t* multiplier,
+    void layer(std::size_t l, std::byte* weights, std::int32_t* bias, std::int32_t* multiplier,
                std::int32_t* shift) {
       ok = ok && weights != nullptr && bias != nullptr && multiplier != nullptr && shift != nullptr;
       if (!ok) {
@@ -292,9 +352,23 @@ EngineStatus Engine::init(const ModelView& model, const KernelOps& kernel,
         shift[o] = real ? src.shift[o] : kMinShift;
       }
       const bool signed_inputs = l == 0;  // later inputs are ReLU outputs
-      kernel.prepare(src, signed_inputs, weights, bias);
-      engine.layers_[l] =
-          PreparedLayer{src.inputs, src.outputs, weights, bias, multiplier, shift, signed_inputs};
+      PreparedLayer& prepared = engine.layers_[l];
+      prepared = PreparedLayer{};
+      if (model.precision == Precision::kInt16) {
+        auto* w16 = reinterpret_cast<std::int16_t*>(weights);
+        kernel.prepare16(src, w16, bias);
+        prepared.weights16 = w16;
+      } else {
+        auto* w8 = reinterpret_cast<std::int8_t*>(weights);
+        kernel.prepare(src, signed_inputs, w8, bias);
+        prepared.weights = w8;
+      }
+      prepared.inputs = src.inputs;
+      prepared.outputs = src.outputs;
+      prepared.bias = bias;
+      prepared.multiplier = multiplier;
+      prepared.shift = shift;
+      prepared.signed_inputs = signed_inputs;
     }
     void buffers(const Plan& plan, std::uint8_t* a, std::uint8_t* b, std::int32_t* acc) {
       ok = ok && a != nullptr && b != nullptr && acc != nullptr;
@@ -302,8 +376,8 @@ EngineStatus Engine::init(const ModelView& model, const KernelOps& kernel,
         return;
       }
       // Zero padding between rows is part of the kernel contract (kernel.h).
-      std::memset(a, 0, kMaxBatch * plan.activation_stride);
-      std::memset(b, 0, kMaxBatch * plan.activation_stride);
+      std::memset(a, 0, plan.activation_bytes);
+      std::memset(b, 0, plan.activation_bytes);
       engine.activations_ = {a, b};
       engine.activation_stride_ = plan.activation_stride;
       engine.accumulators_ = acc;
@@ -317,6 +391,7 @@ EngineStatus Engine::init(const ModelView& model, const KernelOps& kernel,
   }
   num_layers_ = model.num_layers;
   rule_ = model.rule;
+  precision_ = model.precision;
   kernel_ = &kernel;
   return EngineStatus::kOk;
 }
@@ -335,25 +410,46 @@ EngineStatus Engine::check_call(std::size_t batch, std::size_t inputs_size,
 void Engine::quantize_rows(std::span<const float> inputs, std::size_t batch) {
   const std::size_t dim = input_dim();
   for (std::size_t b = 0; b < batch; ++b) {
-    std::uint8_t* row = activations_[0] + b * activation_stride_;
     for (std::size_t i = 0; i < dim; ++i) {
       const InputParams& p = input_params_[i];
-      // The first layer reads its bytes as int8 (kernel.h).
-      row[i] = static_cast<std::uint8_t>(
-          quantize_input(inputs[b * dim + i], p.lo, p.hi, p.mean, p.range, input_scale_));
+      const float x = inputs[b * dim + i];
+      if (precision_ == Precision::kInt16) {
+        activations16(0)[b * activation_stride_ + i] =
+            quantize_input16(x, p.lo, p.hi, p.mean, p.range, input_scale_);
+      } else {
+        // The first layer reads its bytes as int8 (kernel.h).
+        activations_[0][b * activation_stride_ + i] =
+            static_cast<std::uint8_t>(quantize_input(x, p.lo, p.hi, p.mean, p.range, input_scale_));
+      }
     }
   }
 }
 
+std::int16_t* Engine::activations16(std::size_t buffer) const {
+  return reinterpret_cast<std::int16_t*>(activations_[buffer]);
+}
+
 void Engine::run_layers(std::size_t batch) {
   std::size_t current = 0;
+  const std::size_t stride = activation_stride_;
   for (std::size_t l = 0; l + 1 < num_layers_; ++l) {
-    kernel_->hidden_layer(layers_[l], activations_[current], activation_stride_, batch,
-                          activations_[1 - current], activation_stride_);
+    if (precision_ == Precision::kInt16) {
+      kernel_->hidden_layer16(layers_[l], activations16(current), stride, batch,
+                              activations16(1 - current), stride);
+    } else {
+      kernel_->hidden_layer(layers_[l], activations_[current], stride, batch,
+                            activations_[1 - current], stride);
+    }
     current = 1 - current;
   }
-  kernel_->output_layer(layers_[num_layers_ - 1], activations_[current], activation_stride_, batch,
-                        accumulators_, accumulator_stride_);
+  const PreparedLayer& last = layers_[num_layers_ - 1];
+  if (precision_ == Precision::kInt16) {
+    kernel_->output_layer16(last, activations16(current), stride, batch, accumulators_,
+                            accumulator_stride_);
+  } else {
+    kernel_->output_layer(last, activations_[current], stride, batch, accumulators_,
+                          accumulator_stride_);
+  }
 }
 
 void Engine::copy_accumulators(std::size_t batch, std::span<std::int32_t> acc) const {
@@ -375,19 +471,40 @@ EngineStatus Engine::infer_accumulators(std::span<const float> inputs, std::size
   return EngineStatus::kOk;
 }
 
-EngineStatus Engine::run_quantized(std::span<const std::int8_t> inputs, std::size_t batch,
-                                   std::span<std::int32_t> acc) {
-  const EngineStatus status = check_call(batch, inputs.size(), batch * input_dim(), acc.size());
+template <typename T>
+EngineStatus Engine::run_quantized_as(Precision precision, std::span<const T> inputs,
+                                      std::size_t batch, std::span<std::int32_t> acc) {
+  EngineStatus status = check_call(batch, inputs.size(), batch * input_dim(), acc.size());
+  if (status == EngineStatus::kOk && precision != precision_) {
+    status = EngineStatus::kBadPrecision;
+  }
+  // -32768 would break the row bound that keeps the int16 kernels exact (model_view.h).
+  for (std::size_t i = 0; status == EngineStatus::kOk && i < batch * input_dim(); ++i) {
+    if (inputs[i] < -max_abs_weight(precision)) {
+      status = EngineStatus::kQuantizedInputOutOfRange;
+    }
+  }
   if (status != EngineStatus::kOk) {
     return status;
   }
   const std::size_t dim = input_dim();
   for (std::size_t b = 0; b < batch; ++b) {
-    std::memcpy(activations_[0] + b * activation_stride_, &inputs[b * dim], dim);
+    std::memcpy(activations_[0] + b * activation_stride_ * sizeof(T), &inputs[b * dim],
+                dim * sizeof(T));
   }
   run_layers(batch);
   copy_accumulators(batch, acc);
   return EngineStatus::kOk;
+}
+
+EngineStatus Engine::run_quantized(std::span<const std::int8_t> inputs, std::size_t batch,
+                                   std::span<std::int32_t> acc) {
+  return run_quantized_as(Precision::kInt8, inputs, batch, acc);
+}
+
+EngineStatus Engine::run_quantized(std::span<const std::int16_t> inputs, std::size_t batch,
+                                   std::span<std::int32_t> acc) {
+  return run_quantized_as(Precision::kInt16, inputs, batch, acc);
 }
 
 EngineStatus Engine::infer(std::span<const float> inputs, std::size_t batch, std::span<float> q) {

@@ -27,6 +27,9 @@ enum class EngineStatus : std::uint8_t {
   kInputTransformInvalid,  // non-finite constant, lo > hi, range or scale not positive
   kArenaTooSmall,
   kBatchOverCapacity,
+  kBadPrecision,              // not a Precision, or quantized inputs of the other precision
+  kQuantizedInputOutOfRange,  // run_quantized given -128 (int8) or -32768 (int16)
+  kAccumulatorBoundExceeded,  // kInt16: row_accumulator_bound over int32 (model_view.h)
 };
 const char* to_string(EngineStatus status);
 
@@ -38,6 +41,8 @@ std::size_t arena_bytes_needed(const ModelView& model, const KernelOps& kernel);
 
 // Physical input -> int8, the engine's first step; exposed so tools and tests can show it.
 std::int8_t quantize_input(float x, float lo, float hi, float mean, float range, float scale);
+// The same for Precision::kInt16: saturated to [-32767, 32767].
+std::int16_t quantize_input16(float x, float lo, float hi, float mean, float range, float scale);
 
 // Index of the advisory: the best output under `rule`; ties go to the lowest index.
 std::uint16_t select_output(std::span<const float> q, OutputRule rule);
@@ -56,8 +61,11 @@ class Engine {
   EngineStatus infer_accumulators(std::span<const float> inputs, std::size_t batch,
                                   std::span<std::int32_t> acc);
 
-  // Same, from already quantized int8 inputs (batch x input_dim()).
+  // Same, from already quantized inputs (batch x input_dim()): int8 for Precision::kInt8, int16
+  // for kInt16 (kBadPrecision for the other).
   EngineStatus run_quantized(std::span<const std::int8_t> inputs, std::size_t batch,
+                             std::span<std::int32_t> acc);
+  EngineStatus run_quantized(std::span<const std::int16_t> inputs, std::size_t batch,
                              std::span<std::int32_t> acc);
 
   bool initialized() const { return kernel_ != nullptr; }
@@ -66,6 +74,7 @@ class Engine {
     return num_layers_ == 0 ? 0 : layers_[num_layers_ - 1].outputs;
   }
   OutputRule rule() const { return rule_; }
+  Precision precision() const { return precision_; }
   const KernelOps* kernel() const { return kernel_; }
 
  private:
@@ -77,18 +86,23 @@ class Engine {
                           std::size_t out_size) const;
   void quantize_rows(std::span<const float> inputs, std::size_t batch);
   void run_layers(std::size_t batch);
+  std::int16_t* activations16(std::size_t buffer) const;
+  template <typename T>
+  EngineStatus run_quantized_as(Precision precision, std::span<const T> inputs, std::size_t batch,
+                                std::span<std::int32_t> acc);
   void copy_accumulators(std::size_t batch, std::span<std::int32_t> acc) const;
 
   const KernelOps* kernel_ = nullptr;
   std::uint16_t num_layers_ = 0;
   OutputRule rule_ = OutputRule::kArgMax;
+  Precision precision_ = Precision::kInt8;
   std::array<PreparedLayer, config::kMaxLayers> layers_{};
   const InputParams* input_params_ = nullptr;  // input_dim() entries in the arena
   float input_scale_ = 0.0F;
   const float* out_scale_ = nullptr;   // output_dim() entries in the arena
   const float* out_offset_ = nullptr;  // output_dim() entries in the arena
   std::array<std::uint8_t*, 2> activations_{};
-  std::size_t activation_stride_ = 0;
+  std::size_t activation_stride_ = 0;  // elements of the precision's activation type
   std::int32_t* accumulators_ = nullptr;
   std::size_t accumulator_stride_ = 0;
 };

@@ -12,6 +12,12 @@
 // - Per-row parameters (bias, multiplier, shift) are padded to round_up(outputs, kRowBlock) with
 //   bias 0, multiplier 0, shift kMinShift.
 // - Weights are in the kernel's own layout, written by its `prepare` from the row-major view.
+// - Precision::kInt16 (model_view.h) has entry points of its own (the `*16` members): activations
+//   are int16 rows, `stride` elements apart; the first layer's inputs are in [-32767, 32767],
+//   every later layer's in [0, 32767]; a kernel reads round_up(inputs, kColBlock16) elements of
+//   each row, the ones past `inputs` zero; a hidden layer writes round_up(outputs, kRowBlock)
+//   int16 per row, padding outputs 0. The engine has checked row_accumulator_bound, so a kernel may
+//   sum the products in any order in int32.
 #pragma once
 
 #include <cstddef>
@@ -30,8 +36,9 @@ const char* to_string(KernelId id);
 struct PreparedLayer {
   std::uint16_t inputs = 0;
   std::uint16_t outputs = 0;
-  const std::int8_t* weights = nullptr;  // kernel layout, weight_bytes(inputs, outputs) long
-  const std::int32_t* bias = nullptr;    // kernel-adjusted, round_up(outputs, kRowBlock)
+  const std::int8_t* weights = nullptr;     // kernel layout, weight_bytes(inputs, outputs) long
+  const std::int16_t* weights16 = nullptr;  // kInt16: kernel layout, weight_bytes16 long
+  const std::int32_t* bias = nullptr;       // kernel-adjusted, round_up(outputs, kRowBlock)
   const std::int32_t* multiplier = nullptr;
   const std::int32_t* shift = nullptr;
   bool signed_inputs = true;  // true: int8 inputs in [-127, 127]; false: uint8 in [0, 255]
@@ -52,6 +59,15 @@ struct KernelOps {
   // acc = W x + b for `batch` rows.
   void (*output_layer)(const PreparedLayer& layer, const std::uint8_t* x, std::size_t x_stride,
                        std::size_t batch, std::int32_t* acc, std::size_t acc_stride);
+
+  // Precision::kInt16: the same four operations on int16 weights and activations (strides in
+  // elements). `prepare16` writes the weights and the plain padded biases.
+  std::size_t (*weight_bytes16)(std::uint16_t inputs, std::uint16_t outputs);
+  void (*prepare16)(const LayerView& src, std::int16_t* weights, std::int32_t* bias);
+  void (*hidden_layer16)(const PreparedLayer& layer, const std::int16_t* x, std::size_t x_stride,
+                         std::size_t batch, std::int16_t* y, std::size_t y_stride);
+  void (*output_layer16)(const PreparedLayer& layer, const std::int16_t* x, std::size_t x_stride,
+                         std::size_t batch, std::int32_t* acc, std::size_t acc_stride);
 };
 
 // The kernels this build contains; each is defined in its own folder under kernels/. A kernel of

@@ -11,6 +11,8 @@
 
 #include <cstdint>
 
+#include "runtime/core/mlp/model_view.h"
+
 namespace acas::mlp {
 
 inline constexpr std::int32_t kMaxActivation = 255;
@@ -23,6 +25,19 @@ inline std::uint8_t requantize_relu(std::int32_t acc, std::int32_t multiplier, s
   const std::int64_t rounded = (product + (std::int64_t{1} << (shift - 1))) >> shift;
   return rounded > kMaxActivation ? std::uint8_t{kMaxActivation}
                                   : static_cast<std::uint8_t>(rounded);
+}
+
+// The kInt16 hidden layer (model_view.h): the same rounding, saturated to [0, 32767]. The engine
+// has checked |acc| < 2^31 and multiplier < 2^31, so product + rounding stays below 2^63.
+inline std::int16_t requantize_relu16(std::int32_t acc, std::int32_t multiplier,
+                                      std::int32_t shift) {
+  if (acc <= 0) {
+    return 0;
+  }
+  const std::int64_t product = static_cast<std::int64_t>(acc) * multiplier;
+  const std::int64_t rounded = (product + (std::int64_t{1} << (shift - 1))) >> shift;
+  return rounded > kMaxActivation16 ? std::int16_t{kMaxActivation16}
+                                    : static_cast<std::int16_t>(rounded);
 }
 
 }  // namespace acas::mlp

@@ -5,11 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "offline/common/atomic_file.h"
 #include "offline/export/blob_writer.h"
+#include "offline/export/signing_key.h"
 #include "runtime/core/blob/crc32c.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "tests/support/random_network.h"
@@ -19,14 +22,19 @@ namespace {
 
 using offline::SigningKey;
 
-class BlobLoaderTest : public ::testing::Test {
+// Every test runs on a format v2 blob of each precision; the v1 blob committed under tests/data
+// is checked at the end.
+class BlobLoaderTest : public ::testing::TestWithParam<mlp::Precision> {
  protected:
+  bool wide() const { return GetParam() == mlp::Precision::kInt16; }
+
   void SetUp() override {
     key_ = offline::generate_signing_key();
     other_key_ = offline::generate_signing_key();
     trusted_.keys[0] = key_.public_key;
     trusted_.count = 1;
-    model_ = testing::random_network({3, 5, 2}, 42);
+    model_ =
+        wide() ? testing::random_network16({3, 5, 2}, 42) : testing::random_network({3, 5, 2}, 42);
     model_.observation_version = 7;
     blob_ = make_blob(key_);
     arena_.resize(config::kArenaBytes);
@@ -66,7 +74,7 @@ class BlobLoaderTest : public ::testing::Test {
   Loader loader_;
 };
 
-TEST_F(BlobLoaderTest, ArmsAVerifiedBlobOnEveryKernel) {
+TEST_P(BlobLoaderTest, ArmsAVerifiedBlobOnEveryKernel) {
   for (std::size_t k = 0; k < mlp::kKernelCount; ++k) {
     const auto id = static_cast<mlp::KernelId>(k);
     if (!mlp::kernel_available(id, mlp::detect_cpu_features())) {
@@ -79,11 +87,11 @@ TEST_F(BlobLoaderTest, ArmsAVerifiedBlobOnEveryKernel) {
   }
 }
 
-TEST_F(BlobLoaderTest, InitialStateIsInit) {
+TEST_P(BlobLoaderTest, InitialStateIsInit) {
   EXPECT_EQ(Loader().state(), LoaderState::kInit);
 }
 
-TEST_F(BlobLoaderTest, EverySingleBitFlipIsRejected) {
+TEST_P(BlobLoaderTest, EverySingleBitFlipIsRejected) {
   std::vector<std::uint8_t> bytes = blob_;
   for (std::size_t i = 0; i < bytes.size(); ++i) {
     for (int bit = 0; bit < 8; ++bit) {
@@ -98,7 +106,7 @@ TEST_F(BlobLoaderTest, EverySingleBitFlipIsRejected) {
   EXPECT_EQ(load(bytes), BlobStatus::kOk);
 }
 
-TEST_F(BlobLoaderTest, EveryTruncationIsRejected) {
+TEST_P(BlobLoaderTest, EveryTruncationIsRejected) {
   for (std::size_t size = 0; size < blob_.size(); ++size) {
     // A copy of exactly `size` bytes, so ASan sees any read past the end.
     const std::vector<std::uint8_t> prefix(blob_.begin(), blob_.begin() + size);
@@ -110,13 +118,13 @@ TEST_F(BlobLoaderTest, EveryTruncationIsRejected) {
   }
 }
 
-TEST_F(BlobLoaderTest, TrailingBytesAreRejected) {
+TEST_P(BlobLoaderTest, TrailingBytesAreRejected) {
   std::vector<std::uint8_t> longer = blob_;
   longer.push_back(0);
   EXPECT_EQ(load(longer), BlobStatus::kSizeMismatch);
 }
 
-TEST_F(BlobLoaderTest, BlobSignedByAnotherKeyIsUntrusted) {
+TEST_P(BlobLoaderTest, BlobSignedByAnotherKeyIsUntrusted) {
   ASSERT_EQ(load(blob_), BlobStatus::kOk);
   EXPECT_EQ(load(make_blob(other_key_)), BlobStatus::kUntrustedKey);
   EXPECT_EQ(loader_.state(), LoaderState::kRejected);
@@ -126,19 +134,22 @@ TEST_F(BlobLoaderTest, BlobSignedByAnotherKeyIsUntrusted) {
   EXPECT_EQ(load(make_blob(other_key_)), BlobStatus::kOk);
 }
 
-TEST_F(BlobLoaderTest, TrustedKeyIdWithForeignSignatureIsBadSignature) {
+TEST_P(BlobLoaderTest, TrustedKeyIdWithForeignSignatureIsBadSignature) {
   std::vector<std::uint8_t> forged = blob_;
   offline::seal_blob(forged, other_key_);  // header still names the trusted key
   EXPECT_EQ(load(forged), BlobStatus::kBadSignature);
 }
 
-TEST_F(BlobLoaderTest, EnvelopeErrorsHaveTheirOwnStatus) {
+TEST_P(BlobLoaderTest, EnvelopeErrorsHaveTheirOwnStatus) {
   std::vector<std::uint8_t> bytes = blob_;
   bytes[0] = 'X';
   EXPECT_EQ(load(bytes), BlobStatus::kBadMagic);
   bytes = blob_;
   Header h = header_of(bytes);
-  h.format_version = 2;
+  h.format_version = 3;
+  put_header(bytes, h);
+  EXPECT_EQ(load(bytes), BlobStatus::kUnsupportedVersion);
+  h.format_version = 0;
   put_header(bytes, h);
   EXPECT_EQ(load(bytes), BlobStatus::kUnsupportedVersion);
   bytes = blob_;
@@ -152,7 +163,7 @@ TEST_F(BlobLoaderTest, EnvelopeErrorsHaveTheirOwnStatus) {
   EXPECT_EQ(load(bytes), BlobStatus::kCrcMismatch);
 }
 
-TEST_F(BlobLoaderTest, SignedButIllFormedBlobsAreRefused) {
+TEST_P(BlobLoaderTest, SignedButIllFormedBlobsAreRefused) {
   auto resealed = [&](auto&& change) {
     std::vector<std::uint8_t> bytes = blob_;
     change(bytes);
@@ -198,15 +209,40 @@ TEST_F(BlobLoaderTest, SignedButIllFormedBlobsAreRefused) {
             }),
             BlobStatus::kNonZeroPadding);
   EXPECT_EQ(resealed([&](auto& b) {
-              b[layout.layers[0][kWeights].offset] = 0x80;  // -128 breaks the kernels' int16 bound
+              Header h = header_of(b);
+              h.precision = 2;  // no such precision
+              put_header(b, h);
+            }),
+            BlobStatus::kBadHeader);
+  EXPECT_EQ(resealed([&](auto& b) {
+              // -128 (int8) or -32768 (int16, the high byte of the little-endian weight) breaks
+              // the kernels' bound.
+              const std::size_t at = layout.layers[0][kWeights].offset + (wide() ? 1 : 0);
+              b[at] = 0x80;
+              if (wide()) {
+                b[at - 1] = 0;
+              }
             }),
             BlobStatus::kModelInvalid);
   EXPECT_EQ(loader_.engine_status(), mlp::EngineStatus::kWeightOutOfRange);
   EXPECT_EQ(resealed([&](auto& b) {
-              const std::int32_t huge = mlp::kMaxAbsBias + 1;
+              const std::int32_t huge = mlp::max_abs_bias(GetParam()) + 1;
               std::memcpy(&b[layout.layers[0][kBias].offset], &huge, 4);
             }),
             BlobStatus::kModelInvalid);
+  if (wide()) {
+    // A bias within its range that lifts a row's worst-case partial sum past int32.
+    EXPECT_EQ(resealed([&](auto& b) {
+                const std::int32_t edge = mlp::kMaxAbsBias16;
+                std::memcpy(&b[layout.layers[0][kBias].offset], &edge, 4);
+                std::int16_t big = mlp::kMaxAbsWeight16;
+                for (std::size_t i = 0; i < 3; ++i) {
+                  std::memcpy(&b[layout.layers[0][kWeights].offset + 2 * i], &big, 2);
+                }
+              }),
+              BlobStatus::kModelInvalid);
+    EXPECT_EQ(loader_.engine_status(), mlp::EngineStatus::kAccumulatorBoundExceeded);
+  }
   EXPECT_EQ(resealed([&](auto& b) { b[layout.golden_outputs.offset] ^= 1; }),
             BlobStatus::kGoldenMismatch);
   EXPECT_EQ(resealed([&](auto& b) {
@@ -216,12 +252,12 @@ TEST_F(BlobLoaderTest, SignedButIllFormedBlobsAreRefused) {
             BlobStatus::kModelInvalid);
 }
 
-TEST_F(BlobLoaderTest, ObservationContractMustMatchWhenAsked) {
+TEST_P(BlobLoaderTest, ObservationContractMustMatchWhenAsked) {
   EXPECT_EQ(load(blob_, 7), BlobStatus::kOk);
   EXPECT_EQ(load(blob_, 8), BlobStatus::kObservationMismatch);
 }
 
-TEST_F(BlobLoaderTest, MisalignedBufferAndSmallArenaAreReported) {
+TEST_P(BlobLoaderTest, MisalignedBufferAndSmallArenaAreReported) {
   std::vector<std::uint8_t> shifted(blob_.size() + 1);
   std::memcpy(shifted.data() + 1, blob_.data(), blob_.size());
   const KernelOps& ref = *mlp::kernel_ops(mlp::KernelId::kReference);
@@ -231,7 +267,7 @@ TEST_F(BlobLoaderTest, MisalignedBufferAndSmallArenaAreReported) {
   EXPECT_EQ(loader_.load(blob_, trusted_, kAnyObservation, ref, tiny), BlobStatus::kArenaTooSmall);
 }
 
-TEST_F(BlobLoaderTest, PeekReadsTheHeaderWithoutTrust) {
+TEST_P(BlobLoaderTest, PeekReadsTheHeaderWithoutTrust) {
   BlobInfo info;
   ASSERT_EQ(peek(blob_, &info), BlobStatus::kOk);
   EXPECT_EQ(info.header.num_layers, 2);
@@ -240,6 +276,51 @@ TEST_F(BlobLoaderTest, PeekReadsTheHeaderWithoutTrust) {
   EXPECT_EQ(std::string(info.manifest.begin(), info.manifest.end()),
             R"({"test":"blob_loader_test"})");
   EXPECT_EQ(info.header.key_id, key_id(key_.public_key));
+}
+
+INSTANTIATE_TEST_SUITE_P(Precisions, BlobLoaderTest,
+                         ::testing::Values(mlp::Precision::kInt8, mlp::Precision::kInt16),
+                         [](const ::testing::TestParamInfo<mlp::Precision>& info) {
+                           return std::string(info.param == mlp::Precision::kInt16 ? "int16"
+                                                                                   : "int8");
+                         });
+
+// A format v1 blob (the shipped reference model before v2, committed with its public key) still
+// verifies, loads and reproduces its golden vectors on every kernel; v1 cannot name a precision.
+TEST(BlobFormatV1, CommittedBlobStillVerifiesAndLoads) {
+  const std::filesystem::path dir = std::filesystem::path(ACAS_TEST_DATA_DIR) / "blob";
+  const std::vector<std::uint8_t> bytes = offline::read_file(dir / "v1-reference.blob");
+  TrustedKeys trusted;
+  trusted.keys[0] = offline::read_public_key(dir / "v1-reference.pub");
+  trusted.count = 1;
+  BlobInfo info;
+  ASSERT_EQ(peek(bytes, &info), BlobStatus::kOk);
+  EXPECT_EQ(info.header.format_version, 1);
+  EXPECT_EQ(info.header.precision, 0);
+  std::vector<std::byte> arena(config::kArenaBytes);
+  for (std::size_t k = 0; k < mlp::kKernelCount; ++k) {
+    const mlp::KernelOps* ops = mlp::kernel_ops(static_cast<mlp::KernelId>(k));
+    if (ops == nullptr || !mlp::kernel_available(ops->id, mlp::detect_cpu_features())) {
+      continue;
+    }
+    Loader loader;
+    EXPECT_EQ(loader.load(bytes, trusted, kAnyObservation, *ops, arena), BlobStatus::kOk)
+        << mlp::to_string(ops->id);
+    EXPECT_EQ(loader.engine().precision(), mlp::Precision::kInt8);
+  }
+  // Re-signed under a key of the test's own, which the header must then name.
+  std::vector<std::uint8_t> v1_with_precision = bytes;
+  const offline::SigningKey resigner = offline::generate_signing_key();
+  Header h = info.header;
+  h.key_id = key_id(resigner.public_key);
+  encode_header(h, std::span<std::uint8_t, kHeaderBytes>(v1_with_precision.data(), kHeaderBytes));
+  v1_with_precision[54] = 1;  // the precision byte of v2, reserved in v1
+  offline::seal_blob(v1_with_precision, resigner);
+  trusted.keys[0] = resigner.public_key;
+  Loader loader;
+  EXPECT_EQ(loader.load(v1_with_precision, trusted, kAnyObservation,
+                        *mlp::kernel_ops(mlp::KernelId::kReference), arena),
+            BlobStatus::kBadHeader);
 }
 
 TEST(BlobStatusNames, EveryStatusHasItsOwnName) {

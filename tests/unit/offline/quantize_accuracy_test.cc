@@ -1,5 +1,6 @@
-// The int8 ACAS Xu networks, run by the runtime engine, pick the same advisory as the float
-// networks on random in-range inputs (calibrated on a separate random set).
+// The quantized ACAS Xu networks, run by the runtime engine, pick the same advisory as the float
+// networks on at least 99.9 % of random in-range inputs (calibrated on a separate random set),
+// quantized as `acas export` does (settings search, int8 or int16 by validated agreement).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -29,6 +30,7 @@ TEST_P(AcasXuInt8, AgreesWithFloatOnRandomInputs) {
   QuantizeDiagnostics diag;
   QuantizeOptions options;
   options.search = true;  // as `acas export` does; validated on its own seed, not kTestSeed
+  options.precision = PrecisionChoice::kAuto;
   const QuantizedModel q = quantize(
       model, random_inputs(model.input(), kCalibrationSamples, kCalibrationSeed), options, &diag);
   EXPECT_EQ(diag.clamped_biases, 0U);
@@ -39,14 +41,15 @@ TEST_P(AcasXuInt8, AgreesWithFloatOnRandomInputs) {
 
   std::cout << GetParam() << ": agreement " << 100.0 * r.agreement_rate << " % (" << r.disagreements
             << " of " << r.samples << " differ), max |Q_int8 - Q_float| " << r.max_abs_error
-            << ", mean " << r.mean_abs_error << ", kernel " << r.kernel << ", " << seconds
-            << " s\n";
+            << ", mean " << r.mean_abs_error << ", " << to_string(q.precision) << " (int8 reached "
+            << diag.int8_validation_agreement << " on validation), kernel " << r.kernel << ", "
+            << seconds << " s\n";
   RecordProperty("agreement_rate", std::to_string(r.agreement_rate));
   RecordProperty("max_abs_error", std::to_string(r.max_abs_error));
   RecordProperty("mean_abs_error", std::to_string(r.mean_abs_error));
   RecordProperty("kernel", r.kernel);
   EXPECT_EQ(r.samples, kTestSamples);
-  EXPECT_GE(r.agreement_rate, 0.98);
+  EXPECT_GE(r.agreement_rate, 0.999);
 }
 
 INSTANTIATE_TEST_SUITE_P(PublicNetworks, AcasXuInt8,

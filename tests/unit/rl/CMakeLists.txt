@@ -8,9 +8,17 @@ acas_add_test(offline_rl_test
 # A numerical result the sanitizer and qemu presets would take far too long for (label training).
 acas_add_test(offline_rl_learns_test
   SOURCES learns_test.cc
-  LIBS acas_rl
+  LIBS acas_rl acas_export
   LABELS "offline;training")
 target_compile_definitions(offline_rl_learns_test PRIVATE
   ACAS_SMALL_PRESET="${PROJECT_SOURCE_DIR}/configs/train-small.json")
 set_tests_properties(offline_rl_learns_test PROPERTIES TIMEOUT 900)
+# One CTest entry per precision, so that the bf16 case's skip (a build without the AVX512_BF16
+# kernel, where the bit-identical portable kernel needs over 13 minutes) shows in the summary
+# while the fp32 case still counts as passed.
+set_tests_properties(offline_rl_learns_test PROPERTIES
+  ENVIRONMENT "GTEST_FILTER=*fp32*")
+add_test(NAME offline_rl_learns_bf16_test COMMAND offline_rl_learns_test --gtest_filter=*bf16*)
+set_tests_properties(offline_rl_learns_bf16_test PROPERTIES
+  LABELS "unit;offline;training" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 target_compile_definitions(offline_rl_test PRIVATE ACAS_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

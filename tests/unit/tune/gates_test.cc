@@ -21,7 +21,7 @@ Metrics metrics_with(double nmac, double alert, double reversal) {
 TEST(GatesTest, StudyConfigDefaultsAndOverridesRoundTrip) {
   const StudyConfig defaults =
       study_config_from_json({{"training", nlohmann::json::object()}}, "t.json", ".");
-  EXPECT_EQ(defaults.gates.min_action_agreement, 0.995);
+  EXPECT_EQ(defaults.gates.min_action_agreement, 0.999);
   EXPECT_TRUE(defaults.gates.require_stable);
   EXPECT_FALSE(defaults.gates.max_p_reversal);
   const StudyConfig c = study_config_from_json(

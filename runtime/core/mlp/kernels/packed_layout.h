@@ -61,4 +61,43 @@ inline void copy_bias(const LayerView& src, std::int32_t input_offset, std::int3
   }
 }
 
+// Precision::kInt16: the same 64-byte blocks, of 16 rows x kColBlock16 (2) int16 inputs:
+//
+//   block (rb, g) at element (rb * groups16 + g) * 32, groups16 = ceil(inputs / 2)
+//   element r * 2 + k of a block = W[rb * 16 + r][g * 2 + k], zero past the matrix edge
+//
+// One block is one AVX-512 register (16 int32 lanes of 2 int16 products for vpdpwssd), two AVX2
+// registers (vpmaddwd) or four NEON registers.
+using config::kColBlock16;
+inline constexpr std::size_t kBlockElements16 = kRowBlock * kColBlock16;
+
+inline std::size_t groups16(std::uint16_t inputs) {
+  return config::round_up(inputs, kColBlock16) / kColBlock16;
+}
+
+inline std::size_t weight_bytes16(std::uint16_t inputs, std::uint16_t outputs) {
+  return row_blocks(outputs) * groups16(inputs) * kBlockElements16 * sizeof(std::int16_t);
+}
+
+inline void pack_weights16(const LayerView& src, std::int16_t* dst) {
+  std::memset(dst, 0, weight_bytes16(src.inputs, src.outputs));
+  const std::size_t n_groups = groups16(src.inputs);
+  for (std::size_t o = 0; o < src.outputs; ++o) {
+    const std::size_t rb = o / kRowBlock;
+    const std::size_t r = o % kRowBlock;
+    for (std::size_t i = 0; i < src.inputs; ++i) {
+      const std::size_t g = i / kColBlock16;
+      dst[(rb * n_groups + g) * kBlockElements16 + r * kColBlock16 + i % kColBlock16] =
+          src.weights16[o * src.inputs + i];
+    }
+  }
+}
+
+// Biases padded with zeros to whole row blocks (kInt16 kernels need no input offset).
+inline void copy_bias16(const LayerView& src, std::int32_t* dst) {
+  for (std::size_t o = 0; o < config::round_up(src.outputs, kRowBlock); ++o) {
+    dst[o] = o < src.outputs ? src.bias[o] : 0;
+  }
+}
+
 }  // namespace acas::mlp::packed

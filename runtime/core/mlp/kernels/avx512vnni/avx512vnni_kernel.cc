@@ -52,6 +52,17 @@ std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
   return packed::weight_bytes(inputs, outputs);
 }
 
+// Precision::kInt16: vpdpwssd multiplies signed int16 pairs, so both input signednesses go in as
+// they are and the bias needs no correction.
+void prepare16(const LayerView& src, std::int16_t* weights, std::int32_t* bias) {
+  packed::pack_weights16(src, weights);
+  packed::copy_bias16(src, bias);
+}
+
+std::size_t weight_bytes16(std::uint16_t inputs, std::uint16_t outputs) {
+  return packed::weight_bytes16(inputs, outputs);
+}
+
 }  // namespace
 }  // namespace acas::mlp
 
@@ -114,16 +125,27 @@ inline Requant load_requant(const PreparedLayer& layer, std::size_t rb) {
 // lets the product be unsigned; acc < 2^25 and multiplier < 2^31 keep product + round below 2^62,
 // so the 64-bit lanes never overflow and the logical right shift equals the scalar arithmetic
 // one. After min(., 255) in 64 bits every lane fits a byte, so vpmovdb's truncation is exact.
-inline __m128i requantize16(__m512i acc, const Requant& q) {
+// kInt16 (requantize_relu16): acc < 2^31 and multiplier < 2^31 keep product + round below 2^63,
+// so the same unsigned 64-bit lanes are exact; the result is saturated at kLimit before narrowing.
+template <std::int32_t kLimit>
+inline __m512i requantize_lanes(__m512i acc, const Requant& q) {
   const __m512i a = _mm512_max_epi32(acc, _mm512_setzero_si512());
-  const __m512i limit = _mm512_set1_epi64(kMaxActivation);
+  const __m512i limit = _mm512_set1_epi64(kLimit);
   __m512i even = _mm512_mul_epu32(a, q.mult_even);
   __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), q.mult_odd);
   even = _mm512_srlv_epi64(_mm512_add_epi64(even, q.round_even), q.shift_even);
   odd = _mm512_srlv_epi64(_mm512_add_epi64(odd, q.round_odd), q.shift_odd);
   even = _mm512_min_epu64(even, limit);
   odd = _mm512_min_epu64(odd, limit);
-  return _mm512_cvtepi32_epi8(_mm512_or_si512(even, _mm512_slli_epi64(odd, 32)));
+  return _mm512_or_si512(even, _mm512_slli_epi64(odd, 32));
+}
+
+inline __m128i requantize16(__m512i acc, const Requant& q) {
+  return _mm512_cvtepi32_epi8(requantize_lanes<kMaxActivation>(acc, q));
+}
+
+inline __m256i requantize16_int16(__m512i acc, const Requant& q) {
+  return _mm512_cvtepi32_epi16(requantize_lanes<kMaxActivation16>(acc, q));
 }
 
 // The micro-tile for tile_driver.h, one per input signedness.
@@ -211,6 +233,94 @@ void Tiles<kSigned>::tile(const PreparedLayer& layer, std::size_t rb, const std:
   }
 }
 
+// acc += the two s16 x s16 products of each lane (exact: the engine checked the row bound).
+inline void dpwssd(__m512i& acc, __m512i x16, __m512i w16) {
+  asm("vpdpwssd %2, %1, %0" : "+v"(acc) : "v"(x16), "v"(w16));
+}
+
+// The kInt16 micro-tile: the same shape as Tiles, one block being 16 rows x 2 int16 inputs.
+struct Tiles16 {
+  template <typename Out, int RB, int NB>
+  static void tile(const PreparedLayer& layer, std::size_t rb, const std::int16_t* x,
+                   std::size_t x_stride, Out* out, std::size_t out_stride);
+};
+
+template <typename Out, int RB, int NB>
+void Tiles16::tile(const PreparedLayer& layer, std::size_t rb, const std::int16_t* x,
+                   std::size_t x_stride, Out* out, std::size_t out_stride) {
+  constexpr int S = tile_driver::group_split(RB * NB);
+  static_assert(RB <= 8 && NB <= 8 && RB * NB * S + RB + 1 <= 32,
+                "a tile's accumulators, weights and broadcast must fit 32 zmm");
+  const std::size_t n_groups = packed::groups16(layer.inputs);
+  const std::size_t block_stride = n_groups * packed::kBlockElements16;
+  const std::int16_t* w = layer.weights16 + rb * block_stride;
+
+  __m512i acc[S][RB][NB];
+#pragma GCC unroll 4
+  for (int s = 0; s < S; ++s) {
+#pragma GCC unroll 8
+    for (int r = 0; r < RB; ++r) {
+#pragma GCC unroll 8
+      for (int b = 0; b < NB; ++b) {
+        acc[s][r][b] = _mm512_setzero_si512();
+      }
+    }
+  }
+
+  auto step = [&](int s, std::size_t g) __attribute__((always_inline)) {
+    __m512i wv[RB];
+#pragma GCC unroll 8
+    for (int r = 0; r < RB; ++r) {
+      wv[r] = _mm512_loadu_si512(w + r * block_stride + g * packed::kBlockElements16);
+    }
+#pragma GCC unroll 8
+    for (int b = 0; b < NB; ++b) {
+      std::int32_t pair = 0;
+      std::memcpy(&pair, x + b * x_stride + g * packed::kColBlock16, sizeof(pair));
+      const __m512i xb = _mm512_set1_epi32(pair);
+#pragma GCC unroll 8
+      for (int r = 0; r < RB; ++r) {
+        dpwssd(acc[s][r][b], xb, wv[r]);
+      }
+    }
+  };
+
+  std::size_t g = 0;
+  for (; g + S <= n_groups; g += S) {
+#pragma GCC unroll 4
+    for (int s = 0; s < S; ++s) {
+      step(s, g + s);
+    }
+  }
+  for (; g < n_groups; ++g) {
+    step(0, g);
+  }
+
+#pragma GCC unroll 8
+  for (int r = 0; r < RB; ++r) {
+    const std::size_t row = (rb + r) * kRowBlock;
+    const __m512i bias = _mm512_loadu_si512(layer.bias + row);
+    Requant q{};
+    if constexpr (sizeof(Out) == 2) {
+      q = load_requant(layer, rb + r);
+    }
+#pragma GCC unroll 8
+    for (int b = 0; b < NB; ++b) {
+      __m512i sum = bias;
+#pragma GCC unroll 4
+      for (int s = 0; s < S; ++s) {
+        sum = _mm512_add_epi32(sum, acc[s][r][b]);
+      }
+      if constexpr (sizeof(Out) == 2) {  // hidden layer: int16 activations
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + b * out_stride + row),
+                            requantize16_int16(sum, q));
+      } else {  // output layer: the int32 accumulators
+        _mm512_storeu_si512(out + b * out_stride + row, sum);
+      }
+    }
+  }
+}
+
 // Batch 1 is bound by streaming the weights, so it walks them in memory order: one row block at a
 // time, which makes each layer a single sequential stream for the hardware prefetcher, with the g
 // loop split 4 ways for independent vpdpbusd chains. (Measured: 4 or 8 row blocks side by side,
@@ -242,6 +352,19 @@ struct Avx512Vnni {
       run_signed<false, Out>(layer, x, x_stride, batch, out, out_stride);
     }
   }
+
+  // kInt16: the same tile shapes; one input signedness serves both.
+  template <typename Out>
+  static void run16(const PreparedLayer& layer, const std::int16_t* x, std::size_t x_stride,
+                    std::size_t batch, Out* out, std::size_t out_stride) {
+    if (batch == 1) {
+      tile_driver::sweep<Tiles16, Out, kRowBlocksBatch1, 1>(layer, x, x_stride, batch, out,
+                                                            out_stride);
+    } else {
+      tile_driver::sweep<Tiles16, Out, kRowBlocksTile, kBatchTile>(layer, x, x_stride, batch, out,
+                                                                   out_stride);
+    }
+  }
 };
 
 #if defined(__clang__)
@@ -253,8 +376,14 @@ struct Avx512Vnni {
 
 }  // namespace
 
-const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni, weight_bytes, prepare,
+const KernelOps kAvx512VnniKernel{KernelId::kAvx512Vnni,
+                                  weight_bytes,
+                                  prepare,
                                   tile_driver::hidden_layer<Avx512Vnni>,
-                                  tile_driver::output_layer<Avx512Vnni>};
+                                  tile_driver::output_layer<Avx512Vnni>,
+                                  weight_bytes16,
+                                  prepare16,
+                                  tile_driver::hidden_layer16<Avx512Vnni>,
+                                  tile_driver::output_layer16<Avx512Vnni>};
 
 }  // namespace acas::mlp

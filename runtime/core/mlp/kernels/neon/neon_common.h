@@ -1,13 +1,14 @@
 // What the two Arm kernels (neon/ and neon_dot/) share: the packed layout's prepare step and the
-// vectorised requantization, and the tile wrapper around each kernel's dot product that plugs it
-// into kernels/tile_driver.h. prepare and requantization are defined once, in neon_kernel.cc,
-// which is compiled for the Armv8-A baseline. The dot-product kernel calls them instead of
-// instantiating its own copies, because its translation unit is compiled with
-// -march=armv8.2-a+dotprod: an inline function emitted there could be the copy the linker keeps
-// for everyone, and then baseline code (the reference kernel's callers included) would run
-// instructions the CPU may not have. For the same reason everything else here is either a
-// constant, a plain struct, or a template in an unnamed namespace (internal linkage: each kernel's
-// translation unit instantiates its own copy, for its own ISA, which no other object can pick).
+// vectorised requantization, the whole Precision::kInt16 path, and the tile wrapper around each
+// kernel's dot product that plugs it into kernels/tile_driver.h. prepare, requantization and the
+// kInt16 entry points are defined once, in neon_kernel.cc, which is compiled for the Armv8-A
+// baseline. The dot-product kernel calls them instead of instantiating its own copies, because
+// its translation unit is compiled with -march=armv8.2-a+dotprod: an inline function emitted
+// there could be the copy the linker keeps for everyone, and then baseline code (the reference
+// kernel's callers included) would run instructions the CPU may not have. For the same reason
+// everything else here is either a constant, a plain struct, or a template in an unnamed
+// namespace (internal linkage: each kernel's translation unit instantiates its own copy, for its
+// own ISA, which no other object can pick).
 #pragma once
 
 #include <arm_neon.h>
@@ -47,6 +48,27 @@ inline constexpr std::uint8_t kUnsignedInputFlip = 0x80;
 void requantize_store16(int32x4_t a0, int32x4_t a1, int32x4_t a2, int32x4_t a3,
                         const std::int32_t* multiplier, const std::int32_t* shift, std::uint8_t* y);
 
+// Precision::kInt16 (kernel.h), the same for both Arm kernels: SDOT is 8-bit only, so the
+// dot-product extension has nothing to add to 16-bit arithmetic, and these four are defined once,
+// in neon_kernel.cc, for the baseline ISA (no +dotprod code can reach callers through them); the
+// dot-product kernel's KernelOps point at them.
+//
+// Layout: the packed layout's 64-byte blocks of 16 rows x 2 inputs (packed_layout.h: same blocks,
+// same order, same weight_bytes16), transposed inside each block so that one register holds one
+// input's weights for 8 rows:
+//
+//   element k * 16 + r of block (rb, g) = W[rb * 16 + r][g * 2 + k], zero past the matrix edge
+//
+// Sums: SMLAL/SMLAL2 by element (int16 x int16 -> int32), started at the plain bias; exact in any
+// order because the engine checked row_accumulator_bound (model_view.h). Hidden layers requantize
+// like requantize_relu16 (requantize.h) and store int16 in [0, 32767].
+std::size_t weight_bytes16(std::uint16_t inputs, std::uint16_t outputs);
+void prepare16(const LayerView& src, std::int16_t* weights, std::int32_t* bias);
+void hidden_layer16(const PreparedLayer& layer, const std::int16_t* x, std::size_t x_stride,
+                    std::size_t batch, std::int16_t* y, std::size_t y_stride);
+void output_layer16(const PreparedLayer& layer, const std::int16_t* x, std::size_t x_stride,
+                    std::size_t batch, std::int32_t* acc, std::size_t acc_stride);
+
 // The inputs of one batch tile and the row block's weights.
 struct Tile {
   const std::int8_t* weights;  // block (rb, 0); the row block's groups follow contiguously
@@ -56,7 +78,7 @@ struct Tile {
   std::uint8_t flip;  // XORed into every input byte: kUnsignedInputFlip or 0
 };
 
-namespace {
+namespace {  // NOLINT(cert-dcl59-cpp): per-TU instantiation is the point (see above)
 
 // An Arm kernel for tile_driver.h: tiles of one row block x kTileRows batch rows, on the kernel's
 //

@@ -73,7 +73,7 @@ struct Dot {
 
 template <std::size_t kRows>
 void Dot::dot_tile(const Tile& t, const std::int32_t* bias, int32x4_t (&out)[kRows][4]) {
-  Accumulators<kRows> a;
+  Accumulators<kRows> a;  // NOLINT(cppcoreguidelines-pro-type-member-init): all set below
   for (std::size_t j = 0; j < 4; ++j) {
     const int32x4_t b = vld1q_s32(bias + j * 4);
     for (std::size_t r = 0; r < kRows; ++r) {
@@ -124,9 +124,16 @@ using NeonDot = neon::Kernel<Dot, kTileRows>;
 
 // Same packed layout and the same x ^ 0x80 input offset as the baseline kernel, so its prepare
 // (compiled for the baseline, see neon/neon_common.h), bias correction included, is used
-// unchanged.
-const KernelOps kNeonDotKernel{KernelId::kNeonDot, neon::weight_bytes, neon::prepare,
+// unchanged. Precision::kInt16 is the baseline kernel's whole: SDOT is 8-bit only, so there is no
+// dot-product variant of the 16-bit code (neon/neon_common.h).
+const KernelOps kNeonDotKernel{KernelId::kNeonDot,
+                               neon::weight_bytes,
+                               neon::prepare,
                                tile_driver::hidden_layer<NeonDot>,
-                               tile_driver::output_layer<NeonDot>};
+                               tile_driver::output_layer<NeonDot>,
+                               neon::weight_bytes16,
+                               neon::prepare16,
+                               neon::hidden_layer16,
+                               neon::output_layer16};
 
 }  // namespace acas::mlp
