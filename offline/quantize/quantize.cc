@@ -617,6 +617,29 @@ QuantizedModel quantize_at(const FloatMlp& model, const Eigen::MatrixXf& calibra
   return best;
 }
 
+// Every candidate passes the calibration set through GPTQ and the layer chain, so its cost grows
+// with samples x multiply-adds: a large network calibrates on evenly spaced columns, at most
+// search_mac_budget / (multiply-adds per input) and never fewer than 4,096 (the paper's network:
+// about 4,300 of its ~11,500 in-flight observations; the small and ACAS Xu networks: all).
+Eigen::MatrixXf bounded_calibration(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+                                    const QuantizeOptions& options) {
+  double macs = 0.0;
+  for (const DenseLayer& layer : model.layers()) {
+    macs += double(layer.weights.size());
+  }
+  constexpr Eigen::Index kMinColumns = 4096;
+  const auto keep =
+      std::max(kMinColumns, static_cast<Eigen::Index>(options.search_mac_budget / macs));
+  if (calibration.cols() <= keep) {
+    return calibration;
+  }
+  Eigen::MatrixXf kept(calibration.rows(), keep);
+  for (Eigen::Index c = 0; c < keep; ++c) {
+    kept.col(c) = calibration.col(c * calibration.cols() / keep);
+  }
+  return kept;
+}
+
 }  // namespace
 
 const char* to_string(PrecisionChoice choice) {
@@ -635,9 +658,10 @@ const char* to_string(mlp::Precision precision) {
   return precision == mlp::Precision::kInt16 ? "int16" : "int8";
 }
 
-QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& calibration,
+QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& full_calibration,
                         const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
-  check_capacity(model, calibration);
+  check_capacity(model, full_calibration);
+  const Eigen::MatrixXf calibration = bounded_calibration(model, full_calibration, options);
   const Validation validation(model, options);
   if (options.precision != PrecisionChoice::kAuto) {
     const mlp::Precision precision = options.precision == PrecisionChoice::kInt16

@@ -84,7 +84,8 @@ struct QuantizeOptions {
   bool search = false;
   std::size_t search_samples = 20'000;
   // The validation set is cut to search_mac_budget / (the network's multiply-adds per input), at
-  // least 2,000 inputs, so the search's cost does not grow with the network.
+  // least 2,000 inputs, and the calibration set to the same count, at least 4,096 (evenly spaced
+  // columns), so the search's cost does not grow with the network.
   double search_mac_budget = 8e9;
   std::uint64_t search_seed = 0x5EA2C4;
   PrecisionChoice precision = PrecisionChoice::kInt8;  // the export recipe asks for kAuto
