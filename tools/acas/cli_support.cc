@@ -109,11 +109,10 @@ void print_export_report(const std::string& path, const offline::ExportResult& r
             << " calibration inputs (" << calibration.inputs_source.value("kind", std::string("?"))
             << ")\n"
             << offline::to_string(result.precision) << " vs float on " << r.samples
-            << " held-out inputs (kernel " << r.kernel
-            << "): same action " << 100.0 * r.agreement_rate << "%, max |Q_quantized - Q_float| "
-            << r.max_abs_error << ", mean " << r.mean_abs_error
-            << "; wherever the float margin exceeds " << r.disagreement_margin
-            << " the actions agree\n"
+            << " held-out inputs (kernel " << r.kernel << "): same action "
+            << 100.0 * r.agreement_rate << "%, max |Q_quantized - Q_float| " << r.max_abs_error
+            << ", mean " << r.mean_abs_error << "; wherever the float margin exceeds "
+            << r.disagreement_margin << " the actions agree\n"
             << "wrote " << path << " (" << result.blob.size() << " bytes, " << result.golden
             << " golden vectors, key id " << hex(blob::key_id(key.public_key)) << ")\n";
 }
