@@ -34,18 +34,24 @@ inline std::size_t weight_bytes(std::uint16_t inputs, std::uint16_t outputs) {
   return row_blocks(outputs) * groups(inputs) * kBlockBytes;
 }
 
-inline void pack_weights(const LayerView& src, std::int8_t* dst) {
-  std::memset(dst, 0, weight_bytes(src.inputs, src.outputs));
-  const std::size_t n_groups = groups(src.inputs);
-  for (std::size_t o = 0; o < src.outputs; ++o) {
+// Row-major weights (outputs x inputs) into blocks of kRowBlock rows x kCols inputs, zero past
+// the matrix edge: the one packing both precisions use.
+template <std::size_t kCols, typename W>
+void pack_blocks(const W* src, std::uint16_t inputs, std::uint16_t outputs, W* dst) {
+  const std::size_t n_groups = config::round_up(inputs, kCols) / kCols;
+  std::memset(dst, 0, row_blocks(outputs) * n_groups * kRowBlock * kCols * sizeof(W));
+  for (std::size_t o = 0; o < outputs; ++o) {
     const std::size_t rb = o / kRowBlock;
     const std::size_t r = o % kRowBlock;
-    for (std::size_t i = 0; i < src.inputs; ++i) {
-      const std::size_t g = i / kColBlock;
-      dst[(rb * n_groups + g) * kBlockBytes + r * kColBlock + i % kColBlock] =
-          src.weights[o * src.inputs + i];
+    for (std::size_t i = 0; i < inputs; ++i) {
+      const std::size_t g = i / kCols;
+      dst[(rb * n_groups + g) * kRowBlock * kCols + r * kCols + i % kCols] = src[o * inputs + i];
     }
   }
+}
+
+inline void pack_weights(const LayerView& src, std::int8_t* dst) {
+  pack_blocks<kColBlock>(src.weights, src.inputs, src.outputs, dst);
 }
 
 // Biases padded with zeros to whole row blocks, plus input_offset * (sum of the row's weights).
@@ -80,17 +86,7 @@ inline std::size_t weight_bytes16(std::uint16_t inputs, std::uint16_t outputs) {
 }
 
 inline void pack_weights16(const LayerView& src, std::int16_t* dst) {
-  std::memset(dst, 0, weight_bytes16(src.inputs, src.outputs));
-  const std::size_t n_groups = groups16(src.inputs);
-  for (std::size_t o = 0; o < src.outputs; ++o) {
-    const std::size_t rb = o / kRowBlock;
-    const std::size_t r = o % kRowBlock;
-    for (std::size_t i = 0; i < src.inputs; ++i) {
-      const std::size_t g = i / kColBlock16;
-      dst[(rb * n_groups + g) * kBlockElements16 + r * kColBlock16 + i % kColBlock16] =
-          src.weights16[o * src.inputs + i];
-    }
-  }
+  pack_blocks<kColBlock16>(src.weights16, src.inputs, src.outputs, dst);
 }
 
 // Biases padded with zeros to whole row blocks (kInt16 kernels need no input offset).
