@@ -6,13 +6,34 @@
 #include "offline/quantize/fixed_point.h"
 
 namespace acas::testing {
+namespace {
+
+// One output row's requantization (hidden) or output affine (last layer), for both precisions:
+// saturating multipliers pin outputs at 0 and the top, typical ones aim an accumulator of acc_sd
+// at `target` steps, spread over a factor of 4 either way.
+void push_row_parameters(offline::QuantizedLayer& layer, bool hidden, bool saturating,
+                         double target, double acc_sd, std::mt19937_64& rng) {
+  if (!hidden) {
+    layer.out_scale.push_back(static_cast<float>(1.0 / acc_sd));
+    layer.out_offset.push_back(0.0F);
+    return;
+  }
+  std::uniform_int_distribution<int> extreme(0, 1);
+  std::uniform_real_distribution<double> spread(-2.0, 2.0);
+  const double m = saturating ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
+                              : target / acc_sd * std::exp2(spread(rng));
+  const offline::FixedMultiplier fixed = offline::encode_multiplier(m);
+  layer.multiplier.push_back(fixed.multiplier);
+  layer.shift.push_back(fixed.shift);
+}
+
+}  // namespace
 
 offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, std::uint64_t seed,
                                        Values values) {
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> weight(-127, 127);
   std::uniform_int_distribution<int> extreme(0, 1);
-  std::uniform_real_distribution<double> spread(-2.0, 2.0);
   offline::QuantizedModel model;
   const std::uint16_t in = dims.front();
   model.input_lo.assign(in, -1.0F);
@@ -37,17 +58,7 @@ offline::QuantizedModel random_network(const std::vector<std::uint16_t>& dims, s
         values == Values::kSaturating ? mlp::kMaxAbsBias : static_cast<std::int32_t>(acc_sd));
     for (std::uint16_t o = 0; o < layer.outputs; ++o) {
       layer.bias.push_back(bias(rng));
-      if (hidden) {
-        const double m = values == Values::kSaturating
-                             ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
-                             : 128.0 / acc_sd * std::exp2(spread(rng));
-        const offline::FixedMultiplier fixed = offline::encode_multiplier(m);
-        layer.multiplier.push_back(fixed.multiplier);
-        layer.shift.push_back(fixed.shift);
-      } else {
-        layer.out_scale.push_back(static_cast<float>(1.0 / acc_sd));
-        layer.out_offset.push_back(0.0F);
-      }
+      push_row_parameters(layer, hidden, values == Values::kSaturating, 128.0, acc_sd, rng);
     }
     model.layers.push_back(std::move(layer));
   }
@@ -75,7 +86,6 @@ offline::QuantizedModel random_network16(const std::vector<std::uint16_t>& dims,
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> extreme(0, 1);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_real_distribution<double> spread(-2.0, 2.0);
   offline::QuantizedModel model;
   model.precision = mlp::Precision::kInt16;
   const std::uint16_t in = dims.front();
@@ -107,16 +117,7 @@ offline::QuantizedModel random_network16(const std::vector<std::uint16_t>& dims,
       }
       layer.bias.push_back(b);
       const double acc_sd = std::sqrt(double(layer.inputs)) * row_limit * 0.58 * 18918.0 + 1.0;
-      if (hidden) {
-        const double m = saturating ? std::ldexp(1.0, -1 - int(extreme(rng)) * 20)
-                                    : 16384.0 / acc_sd * std::exp2(spread(rng));
-        const offline::FixedMultiplier fixed = offline::encode_multiplier(m);
-        layer.multiplier.push_back(fixed.multiplier);
-        layer.shift.push_back(fixed.shift);
-      } else {
-        layer.out_scale.push_back(static_cast<float>(1.0 / acc_sd));
-        layer.out_offset.push_back(0.0F);
-      }
+      push_row_parameters(layer, hidden, saturating, 16384.0, acc_sd, rng);
     }
     model.layers.push_back(std::move(layer));
   }
