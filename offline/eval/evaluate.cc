@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <iomanip>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -157,22 +159,8 @@ Eigen::MatrixXf collect_observations(const std::vector<Encounter>& encounters,
 }
 
 Proportion wilson(std::size_t count, std::size_t total) {
-  Proportion p;
-  p.count = count;
-  if (total == 0) {
-    return p;
-  }
-  constexpr double z = 1.959963984540054;
-  const double n = static_cast<double>(total);
-  const double phat = static_cast<double>(count) / n;
-  const double denom = 1.0 + z * z / n;
-  const double center = (phat + z * z / (2.0 * n)) / denom;
-  const double half = z * std::sqrt(phat * (1.0 - phat) / n + z * z / (4.0 * n * n)) / denom;
-  p.value = phat;
-  // At 0 and at n the interval ends exactly at 0 and 1; rounding must not move them.
-  p.lo = count == 0 ? 0.0 : std::max(0.0, center - half);
-  p.hi = count == total ? 1.0 : std::min(1.0, center + half);
-  return p;
+  const Interval i = wilson_interval(static_cast<double>(count), static_cast<double>(total));
+  return {count, i.value, i.lo, i.hi};
 }
 
 Metrics summarize(const std::vector<Encounter>& encounters,
@@ -182,27 +170,98 @@ Metrics summarize(const std::vector<Encounter>& encounters,
   }
   Metrics m;
   m.encounters = outcomes.size();
-  std::array<std::size_t, 3> counts{};
-  std::array<double, 3> weighted{};
-  double weight_sum = 0.0;
+  // tallies[metric][stratum]
+  std::array<std::array<StratumTally, 2>, 3> tallies{};
   double alert_seconds = 0.0;
+  double weight = 0.0;
+  double weight_squared = 0.0;
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     const EncounterOutcome& o = outcomes[i];
     const double w = encounters[i].weight;
+    const std::size_t stratum = encounters[i].nominal_nmac ? 1 : 0;
     const std::array<bool, 3> flags = {o.nmac, o.alert, o.reversal};
     for (std::size_t k = 0; k < 3; ++k) {
-      counts[k] += flags[k] ? 1 : 0;
-      weighted[k] += flags[k] ? w : 0.0;
+      StratumTally& t = tallies[k][stratum];
+      ++t.encounters;
+      t.weight += w;
+      t.weight_squared += w * w;
+      t.events += flags[k] ? 1 : 0;
+      t.event_weight += flags[k] ? w : 0.0;
     }
-    weight_sum += w;
+    weight += w;
+    weight_squared += w * w;
     alert_seconds += o.alert_seconds;
   }
+  Reweighted& r = m.reweighted;
   for (std::size_t k = 0; k < 3; ++k) {
-    m.p[k] = wilson(counts[k], m.encounters);
-    m.weighted[k] = weight_sum > 0.0 ? weighted[k] / weight_sum : 0.0;
+    std::size_t count = 0;
+    for (std::size_t s = 0; s < 2; ++s) {
+      count += tallies[k][s].events;
+      r.strata[s].events[k] = tallies[k][s].events;
+    }
+    m.p[k] = wilson(count, m.encounters);
+    r.p[k] = stratified_proportion(tallies[k]);
+  }
+  for (std::size_t s = 0; s < 2; ++s) {
+    const StratumTally& t = tallies[kNmac][s];
+    r.strata[s].encounters = t.encounters;
+    r.strata[s].share = weight > 0.0 ? t.weight / weight : 0.0;
+    r.strata[s].effective_size = effective_size(t.weight, t.weight_squared);
+  }
+  r.effective_size = effective_size(weight, weight_squared);
+  r.nominal_nmac_rate = r.strata[1].share;
+  if (r.nominal_nmac_rate > 0.0) {
+    // Conditional on the strata's shares, which the set fixes: the unequipped ownship's P(NMAC)
+    // is the nominal stratum's share exactly, so the ratio's limits are P(NMAC)'s over it.
+    const Interval& p = r.p[kNmac];
+    r.risk_ratio = Interval{p.value / r.nominal_nmac_rate, p.lo / r.nominal_nmac_rate,
+                            p.hi / r.nominal_nmac_rate};
   }
   m.mean_alert_seconds = m.encounters > 0 ? alert_seconds / static_cast<double>(m.encounters) : 0;
   return m;
+}
+
+namespace {
+
+std::string interval_cell(const Interval& i) {
+  std::ostringstream out;
+  out << std::setprecision(4) << i.value << " [" << i.lo << ", " << i.hi << "]";
+  return out.str();
+}
+
+}  // namespace
+
+std::string reweighted_table(const std::vector<NamedMetrics>& rows) {
+  constexpr int kName = 48;
+  constexpr int kCell = 30;
+  std::ostringstream out;
+  out << std::left << std::setw(kName) << "policy" << std::setw(kCell) << "P(NMAC) [95% CI]"
+      << std::setw(kCell) << "P(Alert)" << std::setw(kCell) << "P(Reversal)"
+      << "risk ratio\n";
+  for (const NamedMetrics& row : rows) {
+    const Reweighted& r = row.metrics->reweighted;
+    out << std::setw(kName) << row.name;
+    for (std::size_t k = 0; k < 3; ++k) {
+      out << std::setw(kCell) << interval_cell(r.p[k]);
+    }
+    out << (r.risk_ratio ? interval_cell(*r.risk_ratio) : "- (no nominal NMAC)") << "\n";
+  }
+  for (const NamedMetrics& row : rows) {
+    const Reweighted& r = row.metrics->reweighted;
+    out << row.name << ": events without / with a nominal NMAC:";
+    for (std::size_t k = 0; k < 3; ++k) {
+      out << (k == 0 ? " " : ", ") << kMetricNames[k] << " " << r.strata[0].events[k] << " / "
+          << r.strata[1].events[k];
+    }
+    out << "\n";
+  }
+  const Reweighted& r = rows.front().metrics->reweighted;
+  out << std::setprecision(6) << "strata: " << r.strata[0].encounters << " + "
+      << r.strata[1].encounters << " encounters, natural shares " << r.strata[0].share << " / "
+      << r.strata[1].share << " (the nominal NMAC rate), effective sizes " << std::setprecision(1)
+      << std::fixed << r.strata[0].effective_size << " / " << r.strata[1].effective_size
+      << ", whole set " << r.effective_size << "\n";
+  return out.str();
 }
 
 void validate(const ScoreConfig& config) {
@@ -222,22 +281,84 @@ Score score(const Metrics& metrics, const ScoreConfig& config) {
   validate(config);
   Score s;
   for (std::size_t k = 0; k < 3; ++k) {
-    s.ratio[k] = metrics.p[k].value / config.targets[k];
+    s.ratio[k] = metrics.reweighted.p[k].value / config.targets[k];
     s.s[k] = s.ratio[k] * s.ratio[k] / 2.0 - 0.5;
     s.value += config.weights[k] * s.s[k];
   }
   return s;
 }
 
+namespace {
+
+nlohmann::json interval_json(const Interval& i) {
+  return {{"value", i.value}, {"ci95", {i.lo, i.hi}}};
+}
+
+Interval interval_from_json(const nlohmann::json& j) {
+  return {j.at("value").get<double>(), j.at("ci95").at(0).get<double>(),
+          j.at("ci95").at(1).get<double>()};
+}
+
+}  // namespace
+
 nlohmann::json to_json(const Metrics& m) {
   nlohmann::json j = {{"encounters", m.encounters}, {"mean_alert_seconds", m.mean_alert_seconds}};
   for (std::size_t k = 0; k < 3; ++k) {
-    j[kMetricNames[k]] = {{"value", m.p[k].value},
-                          {"count", m.p[k].count},
-                          {"ci95", {m.p[k].lo, m.p[k].hi}},
-                          {"reweighted", m.weighted[k]}};
+    j[kMetricNames[k]] = {
+        {"value", m.p[k].value}, {"count", m.p[k].count}, {"ci95", {m.p[k].lo, m.p[k].hi}}};
   }
+  const Reweighted& r = m.reweighted;
+  nlohmann::json rw = {{"method", kReweightedMethod},
+                       {"effective_size", r.effective_size},
+                       {"nominal_nmac_rate", r.nominal_nmac_rate},
+                       {"risk_ratio", r.risk_ratio ? interval_json(*r.risk_ratio) : nullptr},
+                       {"strata", nlohmann::json::array()}};
+  for (std::size_t k = 0; k < 3; ++k) {
+    rw[kMetricNames[k]] = interval_json(r.p[k]);
+  }
+  for (std::size_t s = 0; s < 2; ++s) {
+    nlohmann::json stratum = {{"nominal_nmac", s == 1},
+                              {"encounters", r.strata[s].encounters},
+                              {"share", r.strata[s].share},
+                              {"effective_size", r.strata[s].effective_size}};
+    for (std::size_t k = 0; k < 3; ++k) {
+      stratum["events"][kMetricNames[k]] = r.strata[s].events[k];
+    }
+    rw["strata"].push_back(stratum);
+  }
+  j["reweighted"] = rw;
   return j;
+}
+
+Metrics metrics_from_json(const nlohmann::json& j) {
+  Metrics m;
+  m.encounters = j.at("encounters").get<std::size_t>();
+  m.mean_alert_seconds = j.at("mean_alert_seconds").get<double>();
+  for (std::size_t k = 0; k < 3; ++k) {
+    const nlohmann::json& p = j.at(kMetricNames[k]);
+    m.p[k] = {p.at("count").get<std::size_t>(), p.at("value").get<double>(),
+              p.at("ci95").at(0).get<double>(), p.at("ci95").at(1).get<double>()};
+  }
+  const nlohmann::json& rw = j.at("reweighted");
+  Reweighted& r = m.reweighted;
+  for (std::size_t k = 0; k < 3; ++k) {
+    r.p[k] = interval_from_json(rw.at(kMetricNames[k]));
+  }
+  if (!rw.at("risk_ratio").is_null()) {
+    r.risk_ratio = interval_from_json(rw.at("risk_ratio"));
+  }
+  r.effective_size = rw.at("effective_size").get<double>();
+  r.nominal_nmac_rate = rw.at("nominal_nmac_rate").get<double>();
+  for (std::size_t s = 0; s < 2; ++s) {
+    const nlohmann::json& stratum = rw.at("strata").at(s);
+    r.strata[s].encounters = stratum.at("encounters").get<std::size_t>();
+    r.strata[s].share = stratum.at("share").get<double>();
+    r.strata[s].effective_size = stratum.at("effective_size").get<double>();
+    for (std::size_t k = 0; k < 3; ++k) {
+      r.strata[s].events[k] = stratum.at("events").at(kMetricNames[k]).get<std::size_t>();
+    }
+  }
+  return m;
 }
 
 nlohmann::json to_json(const Score& s, const ScoreConfig& config) {

@@ -11,9 +11,12 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "offline/eval/policy.h"
+#include "offline/eval/stratified_estimate.h"
 #include "offline/sim/closed_loop.h"
 #include "offline/sim/encounter.h"
 
@@ -80,17 +83,47 @@ Proportion wilson(std::size_t count, std::size_t total);
 enum MetricIndex : std::uint8_t { kNmac = 0, kAlert = 1, kReversal = 2 };
 inline constexpr std::array<const char*, 3> kMetricNames = {"p_nmac", "p_alert", "p_reversal"};
 
+// One of a set's two strata (schemas/metrics.md): encounters without, then with, a nominal NMAC.
+struct StratumSummary {
+  std::size_t encounters = 0;
+  double share = 0.0;           // of the total likelihood weight: the stratum's natural share
+  double effective_size = 0.0;  // Kish, of its likelihood weights
+  std::array<std::size_t, 3> events{};
+};
+
+// The metrics under the set's source's own distribution, with 95 % intervals (schemas/metrics.md):
+// what the paper's targets and the gates compare against.
+inline constexpr const char* kReweightedMethod =
+    "stratified, Wilson at Kish size per stratum, MOVER";
+struct Reweighted {
+  std::array<Interval, 3> p;
+  // P(NMAC) over the set's nominal NMAC rate, the unequipped ownship's P(NMAC) under the same
+  // weights; absent for a set without nominal NMACs.
+  std::optional<Interval> risk_ratio;
+  double nominal_nmac_rate = 0.0;
+  double effective_size = 0.0;  // Kish, whole set
+  std::array<StratumSummary, 2> strata;
+};
+
 struct Metrics {
   std::size_t encounters = 0;
   std::array<Proportion, 3> p;  // on the set as it is (stratified sets: stratified)
-  // Re-weighted by each encounter's likelihood weight to its generator's own distribution.
-  std::array<double, 3> weighted{};
+  Reweighted reweighted;
   double mean_alert_seconds = 0.0;
 };
 Metrics summarize(const std::vector<Encounter>& encounters,
                   const std::vector<EncounterOutcome>& outcomes);
 
-// DESIGN.md "Score": R = M / M_target, S = R^2 / 2 - 1/2, V = sum of W * S; lower is better.
+// The re-weighted metrics of each named row with their intervals and risk ratio, then the event
+// counts of each stratum behind them and the effective sample size: what `acas eval` prints.
+struct NamedMetrics {
+  std::string name;
+  const Metrics* metrics;
+};
+std::string reweighted_table(const std::vector<NamedMetrics>& rows);
+
+// DESIGN.md "Score": R = M / M_target, S = R^2 / 2 - 1/2, V = sum of W * S; lower is better. M
+// are the re-weighted metrics: the targets are rates under the source's own distribution.
 struct ScoreConfig {
   std::array<double, 3> targets = {9.8268e-4, 0.1946, 0.00290};
   std::array<double, 3> weights = {0.05, 0.80, 0.15};
@@ -105,6 +138,8 @@ struct Score {
 Score score(const Metrics& metrics, const ScoreConfig& config);
 
 nlohmann::json to_json(const Metrics& metrics);
+// The inverse of to_json(Metrics); throws nlohmann::json::exception on a malformed object.
+Metrics metrics_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const Score& score, const ScoreConfig& config);
 
 }  // namespace acas::offline

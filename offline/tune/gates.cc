@@ -12,19 +12,40 @@ namespace {
 
 using nlohmann::json;
 
-// A limit on a measured share: a metric of the evaluation (kNmac...), or the action agreement.
-constexpr int kAgreementMeasure = -1;
+// A limit on a measurement. The evaluation's are re-weighted to the source's own distribution
+// (schemas/metrics.md); the P(NMAC) and risk-ratio gates take the upper 95 % limit, so that a
+// policy passes only where the data show it does, not where one lucky count says it might.
 struct LimitGate {
   const char* name;
   std::optional<double> ExportGates::*limit;
-  int measure;
+  double (*measure)(const Metrics&);  // nullptr: the action agreement
   bool is_max;
+  double largest_limit;
 };
-constexpr std::array<LimitGate, 4> kLimitGates = {{
-    {"max_p_nmac", &ExportGates::max_p_nmac, kNmac, true},
-    {"max_p_alert", &ExportGates::max_p_alert, kAlert, true},
-    {"max_p_reversal", &ExportGates::max_p_reversal, kReversal, true},
-    {"min_action_agreement", &ExportGates::min_action_agreement, kAgreementMeasure, false},
+
+double nmac_upper(const Metrics& m) {
+  return m.reweighted.p[kNmac].hi;
+}
+double risk_ratio_upper(const Metrics& m) {
+  if (!m.reweighted.risk_ratio) {
+    throw std::invalid_argument(
+        "gate max_risk_ratio needs an evaluation set with nominal NMACs; leave the gate out");
+  }
+  return m.reweighted.risk_ratio->hi;
+}
+double alert(const Metrics& m) {
+  return m.reweighted.p[kAlert].value;
+}
+double reversal(const Metrics& m) {
+  return m.reweighted.p[kReversal].value;
+}
+
+constexpr std::array<LimitGate, 5> kLimitGates = {{
+    {"max_p_nmac", &ExportGates::max_p_nmac, nmac_upper, true, 1.0},
+    {"max_risk_ratio", &ExportGates::max_risk_ratio, risk_ratio_upper, true, 1e6},
+    {"max_p_alert", &ExportGates::max_p_alert, alert, true, 1.0},
+    {"max_p_reversal", &ExportGates::max_p_reversal, reversal, true, 1.0},
+    {"min_action_agreement", &ExportGates::min_action_agreement, nullptr, false, 1.0},
 }};
 constexpr const char* kStableGate = "require_stable";
 
@@ -36,8 +57,8 @@ std::string gate_names() {
   return names + kStableGate;
 }
 
-double measured_share(const LimitGate& gate, const GateMeasurements& m) {
-  if (gate.measure == kAgreementMeasure) {
+double measured_value(const LimitGate& gate, const GateMeasurements& m) {
+  if (gate.measure == nullptr) {
     return m.action_agreement;
   }
   if (!m.metrics) {
@@ -45,7 +66,7 @@ double measured_share(const LimitGate& gate, const GateMeasurements& m) {
                                 " needs a closed-loop evaluation: export from a study "
                                 "(--study S --trial T), or leave the gate out");
   }
-  return m.metrics->p[static_cast<std::size_t>(gate.measure)].value;
+  return gate.measure(*m.metrics);
 }
 
 std::string cell(const json& j) {
@@ -110,8 +131,9 @@ void apply_gate_override(ExportGates& gates, const std::string& assignment) {
     }
     char* end = nullptr;
     const double limit = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !(limit >= 0.0 && limit <= 1.0)) {
-      throw std::invalid_argument(where + "the limit must be a number in [0, 1]");
+    if (value.empty() || *end != '\0' || !(limit >= 0.0 && limit <= gate.largest_limit)) {
+      throw std::invalid_argument(where + "the limit must be a number in [0, " +
+                                  (gate.largest_limit == 1.0 ? "1" : "1e6") + "]");
     }
     gates.*gate.limit = limit;
     return;
@@ -126,7 +148,7 @@ std::vector<GateResult> check_gates(const ExportGates& gates, const GateMeasurem
       continue;
     }
     const double limit = *(gates.*gate.limit);
-    const double value = measured_share(gate, measured);
+    const double value = measured_value(gate, measured);
     results.push_back({gate.name, limit, value, gate.is_max ? value <= limit : value >= limit});
   }
   if (gates.require_stable) {

@@ -13,12 +13,15 @@
 
 namespace acas::offline::tune {
 
-// An absent limit is no gate. The defaults (a study config's `gates`) are for the paper's kind of
-// evaluation set, half of it encounters that end in an NMAC if the ownship does nothing: a risk
-// ratio of at most 0.1 against the unequipped ownship (P(NMAC) 0.5 there), alerts in at most 60 %
-// of encounters (at least half need one), the quantizer's agreement floor, a stable trial.
+// An absent limit is no gate. Every evaluation measurement is re-weighted to the set's source's
+// own distribution (schemas/metrics.md); max_p_nmac and max_risk_ratio bound the upper 95 %
+// limit. The defaults (a study config's `gates`): the upper limit of the risk ratio against the
+// unequipped ownship at most 0.22, the paper's tuned DQN (2.4e-3 over its set's nominal NMAC rate,
+// 544 of 50,000); alerts in at most 60 % of encounters; the quantizer's agreement floor; a stable
+// trial.
 struct ExportGates {
-  std::optional<double> max_p_nmac = 0.05;
+  std::optional<double> max_p_nmac;
+  std::optional<double> max_risk_ratio = 0.22;
   std::optional<double> max_p_alert = 0.6;
   std::optional<double> max_p_reversal;
   std::optional<double> min_action_agreement = 0.999;

@@ -52,6 +52,10 @@ std::string number(double v, int digits) {
   return out.str();
 }
 
+std::string interval_cell(const Interval& i) {
+  return number(i.value, 4) + " [" + number(i.lo, 3) + ", " + number(i.hi, 3) + "]";
+}
+
 // Costs as the paper tabulates them: four decimals, a proposal's -2e-16 at a bound shown as 0.
 std::string cost(double v) {
   std::ostringstream out;
@@ -116,8 +120,8 @@ void print_report(const StudyReport& report, std::size_t top, std::ostream& out)
       << number(c.score.weights[0], 3) << ", " << number(c.score.weights[1], 3) << ", "
       << number(c.score.weights[2], 3) << "\n\n";
 
-  TextTable metrics(
-      {"rank", "trial", "origin", "seed", "P(NMAC)", "P(Alert)", "P(Reversal)", "value"});
+  TextTable metrics({"rank", "trial", "origin", "seed", "P(NMAC) [95% CI]", "P(Alert)",
+                     "P(Reversal)", "risk ratio [95% CI]", "value"});
   std::vector<std::string> parameter_header = {"rank", "trial"};
   parameter_header.insert(parameter_header.end(), c.space.names.begin(), c.space.names.end());
   TextTable parameters(parameter_header);
@@ -132,9 +136,13 @@ void print_report(const StudyReport& report, std::size_t top, std::ostream& out)
     const ReportTrial& r = *best[i];
     const std::string rank = std::to_string(i + 1);
     const std::string id = std::to_string(r.trial.id);
-    metrics.add({rank, id, to_string(r.trial.origin), std::to_string(r.trial.best_seed),
-                 number(r.counted->p[kNmac].value, 4), number(r.counted->p[kAlert].value, 4),
-                 number(r.counted->p[kReversal].value, 4), number(*r.trial.value, 5)});
+    metrics.add(
+        {rank, id, to_string(r.trial.origin), std::to_string(r.trial.best_seed),
+         interval_cell(r.counted->reweighted.p[kNmac]),
+         number(r.counted->reweighted.p[kAlert].value, 4),
+         number(r.counted->reweighted.p[kReversal].value, 4),
+         r.counted->reweighted.risk_ratio ? interval_cell(*r.counted->reweighted.risk_ratio) : "-",
+         number(*r.trial.value, 5)});
     std::vector<std::string> p = {rank, id};
     for (Eigen::Index d = 0; d < r.trial.parameters.size(); ++d) {
       p.push_back(cost(r.trial.parameters(d)));
@@ -145,7 +153,7 @@ void print_report(const StudyReport& report, std::size_t top, std::ostream& out)
       std::string cell = "-";
       for (const RunRecord& run : r.runs) {
         if (run.seed_index == static_cast<int>(k) && run.status == RunStatus::kDone) {
-          cell = number(metrics_from_json(run.metrics).p[kAlert].value, 4);
+          cell = number(metrics_from_json(run.metrics).reweighted.p[kAlert].value, 4);
         }
       }
       a.push_back(cell);
@@ -155,7 +163,10 @@ void print_report(const StudyReport& report, std::size_t top, std::ostream& out)
     alerts.add(a);
   }
   const std::string n = std::to_string(best.size());
-  metrics.print("Top " + n + " trials by value (metrics of the seed each is counted by)", out);
+  metrics.print("Top " + n +
+                    " trials by value (re-weighted metrics of the seed each is counted by, "
+                    "schemas/metrics.md)",
+                out);
   parameters.print("Their reward parameters (NMAC fixed at -1)", out);
   alerts.print("P(Alert) of each seed, its variance and the stability flag (max variance " +
                    number(c.max_alert_variance, 3) + ")",

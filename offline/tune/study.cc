@@ -214,9 +214,11 @@ class Driver {
       const json result = json::parse(bytes.begin(), bytes.end());
       store_.record_run_done(trial, k, result.at("metrics"), result);
       const Metrics m = metrics_from_json(result.at("metrics"));
-      log_ << std::setprecision(4) << "trial " << trial << " seed " << k << ": done, P(NMAC) "
-           << m.p[kNmac].value << " P(Alert) " << m.p[kAlert].value << " P(Reversal) "
-           << m.p[kReversal].value << "\n";
+      const Reweighted& r = m.reweighted;
+      log_ << std::setprecision(4) << "trial " << trial << " seed " << k
+           << ": done, re-weighted P(NMAC) " << r.p[kNmac].value << " [" << r.p[kNmac].lo << ", "
+           << r.p[kNmac].hi << "] P(Alert) " << r.p[kAlert].value << " P(Reversal) "
+           << r.p[kReversal].value << "\n";
     } else {
       store_.record_run_failure(trial, k,
                                 ended.how + " without a result; see " + (dir / "task.out").string(),
@@ -303,21 +305,6 @@ void run_study(StudyStore& store, const std::string& program, std::ostream& log)
   Driver(store, program, log).run();
 }
 
-Metrics metrics_from_json(const json& j) {
-  Metrics m;
-  m.encounters = j.at("encounters").get<std::size_t>();
-  m.mean_alert_seconds = j.at("mean_alert_seconds").get<double>();
-  for (std::size_t k = 0; k < 3; ++k) {
-    const json& p = j.at(kMetricNames[k]);
-    m.p[k].value = p.at("value").get<double>();
-    m.p[k].count = p.at("count").get<std::size_t>();
-    m.p[k].lo = p.at("ci95").at(0).get<double>();
-    m.p[k].hi = p.at("ci95").at(1).get<double>();
-    m.weighted[k] = p.at("reweighted").get<double>();
-  }
-  return m;
-}
-
 TrialScore score_trial(const std::vector<RunRecord>& runs, const ScoreConfig& score_config) {
   TrialScore s;
   std::vector<double> alerts;
@@ -331,7 +318,7 @@ TrialScore score_trial(const std::vector<RunRecord>& runs, const ScoreConfig& sc
       s.value = v;
       s.best_seed = r.seed_index;
     }
-    alerts.push_back(m.p[kAlert].value);
+    alerts.push_back(m.reweighted.p[kAlert].value);
   }
   if (!alerts.empty()) {
     double mean = 0.0;

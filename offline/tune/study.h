@@ -30,9 +30,6 @@ StudyStore create_study(const std::filesystem::path& study, const StudyConfig& c
 // Progress lines go to `log`. Throws std::runtime_error; the study file stays consistent.
 void run_study(StudyStore& store, const std::string& program, std::ostream& log);
 
-// Metrics back from their stored JSON (evaluate.h to_json).
-Metrics metrics_from_json(const nlohmann::json& j);
-
 // A trial's result from its runs under `score`: the best done seed's V, the population variance
 // of the done seeds' P(Alert); nullopt value when no run is done.
 struct TrialScore {

@@ -39,13 +39,13 @@ grep -q ' ei ' "${work}/a.status" || fail "no trial was proposed by expected imp
 "${acas}" tune run --config "${work}/tune.json" --study "${work}/b.db" > "${work}/b.log" 2>&1 &
 pid=$!
 for _ in $(seq 1 1200); do
-  [ "$(grep -c ': done, P(NMAC)' "${work}/b.log" || true)" -ge 2 ] && break
+  [ "$(grep -c ': done, re-weighted P(NMAC)' "${work}/b.log" || true)" -ge 2 ] && break
   sleep 0.05
 done
 kill -9 "${pid}" 2>/dev/null || true
 wait "${pid}" 2>/dev/null || true
 grep -q "study complete" "${work}/b.log" && fail "the study finished before it could be killed"
-grep ': done, P(NMAC)' "${work}/b.log" | sed 's/trial \([0-9]*\) seed \([0-9]*\):.*/\1 \2/' > "${work}/recorded"
+grep ': done, re-weighted P(NMAC)' "${work}/b.log" | sed 's/trial \([0-9]*\) seed \([0-9]*\):.*/\1 \2/' > "${work}/recorded"
 [ "$(wc -l < "${work}/recorded")" -ge 2 ] || fail "fewer than 2 runs recorded before the kill"
 while read -r t k; do
   run=$(printf '%s/b.db.runs/trial-%04d/seed-%d' "${work}" "${t}" "${k}")

@@ -21,7 +21,7 @@ cat > "${work}/tune.json" <<'JSON'
   "initial_design": 2, "trials": 2, "concurrency": 2, "seeds_per_trial": 2,
   "evaluation": {"generate": {"count": 200, "nominal_nmac_fraction": 0.5, "seed": 7},
                  "calibration_encounters": 40},
-  "gates": {"max_p_nmac": 1, "max_p_alert": 1, "min_action_agreement": 0.5, "require_stable": false},
+  "gates": {"max_p_nmac": 1, "max_risk_ratio": 1000, "max_p_alert": 1, "min_action_agreement": 0.5, "require_stable": false},
   "executor": {"kind": "local", "threads_per_task": 1, "local": {"processes": 2}}
 }
 JSON
@@ -42,7 +42,7 @@ expect_error() {  # PATTERN COMMAND...: fails unless COMMAND fails with one line
 # 1. A passing export: gates printed, blob armed, provenance in the manifest.
 "${acas}" export --study "${study}" --trial 1 --key "${work}/signer.key" -o "${work}/t1.blob" \
   > "${work}/export.log" 2>&1 || { cat "${work}/export.log" >&2; fail "export of trial 1 failed"; }
-for gate in max_p_nmac max_p_alert min_action_agreement; do
+for gate in max_p_nmac max_risk_ratio max_p_alert min_action_agreement; do
   grep -q "^${gate} .*PASS" "${work}/export.log" || { cat "${work}/export.log" >&2; fail "gate ${gate} not reported as PASS"; }
 done
 grep -q "the same as the study recorded" "${work}/export.log" ||
@@ -84,7 +84,7 @@ expect_error "x.db" "${acas}" export --study "${work}/x.db" --trial 1 --key "${w
 for title in "Top 2 trials by value" "Their reward parameters" "P(Alert) of each seed"; do
   grep -q "${title}" "${work}/report" || { cat "${work}/report" >&2; fail "report lacks '${title}'"; }
 done
-grep -q "^rank *trial *origin *seed *P(NMAC) *P(Alert) *P(Reversal) *value" "${work}/report" ||
+grep -q "^rank *trial *origin *seed *P(NMAC) \[95% CI\] *P(Alert) *P(Reversal) *risk ratio \[95% CI\] *value" "${work}/report" ||
   fail "report lacks the metrics header"
 if [ "${have_plots}" = 1 ]; then
   for png in objective metrics surrogate-alert surrogate-reversal surrogate-cease_alert; do

@@ -1,6 +1,7 @@
 // `acas eval`: closed-loop evaluation of a model on an encounter set, through the runtime's int8
 // engine and observation code (default) or the float network, beside the unequipped baseline.
 // --open-loop and --trace give the offline side of the flight computer's CAN tests (acas stream).
+#include <algorithm>
 #include <cstring>
 #include <iomanip>
 #include <iostream>
@@ -48,6 +49,11 @@ offline::Metrics fly(const std::string& label, const std::vector<offline::Encoun
   progress.update(encounters.size());
   progress.finish();
   return offline::summarize(encounters, outcomes);
+}
+
+bool has_likelihood_weights(const std::vector<offline::Encounter>& encounters) {
+  return std::any_of(encounters.begin(), encounters.end(),
+                     [](const offline::Encounter& e) { return e.weight != 1.0; });
 }
 
 void run_eval(const EvalArgs& a) {
@@ -104,8 +110,6 @@ void run_eval(const EvalArgs& a) {
   const offline::Metrics unequipped =
       fly("unequipped", set.encounters, offline::unequipped_policy(), options);
   const offline::Score score = offline::score(equipped, score_config);
-  const double base = unequipped.p[offline::kNmac].value;
-  const double risk_ratio = base > 0.0 ? equipped.p[offline::kNmac].value / base : 0.0;
 
   std::cout << std::setprecision(4) << "\n"
             << a.encounters << ": " << equipped.encounters << " encounters"
@@ -118,10 +122,15 @@ void run_eval(const EvalArgs& a) {
             << cell(equipped.p[offline::kAlert]) << cell(equipped.p[offline::kReversal]) << "\n"
             << std::setw(kPolicyColumn) << "unequipped (always COC)" << std::setw(28)
             << cell(unequipped.p[offline::kNmac]) << std::setw(28)
-            << cell(unequipped.p[offline::kAlert]) << cell(unequipped.p[offline::kReversal]) << "\n"
-            << "risk ratio P(NMAC | equipped) / P(NMAC | unequipped) = " << risk_ratio << "\n"
-            << "score V = " << score.value << " (lower is better; S terms " << score.s[0] << ", "
-            << score.s[1] << ", " << score.s[2] << ")\n";
+            << cell(unequipped.p[offline::kAlert]) << cell(unequipped.p[offline::kReversal])
+            << "\n";
+  std::cout << "\nre-weighted to the source's own distribution (schemas/metrics.md)"
+            << (has_likelihood_weights(set.encounters) ? "" : "; this set's weights are all 1")
+            << ":\n"
+            << offline::reweighted_table(
+                   {{described, &equipped}, {"unequipped (always COC)", &unequipped}});
+  std::cout << "score V = " << score.value << " (lower is better; re-weighted; S terms "
+            << score.s[0] << ", " << score.s[1] << ", " << score.s[2] << ")\n";
 
   if (!a.trace_out.empty()) {
     offline::write_file_atomically(a.trace_out, offline::trace_csv(set.encounters, traces));
@@ -133,7 +142,6 @@ void run_eval(const EvalArgs& a) {
                                    {"model", policy_json},
                                    {"metrics", offline::to_json(equipped)},
                                    {"unequipped", offline::to_json(unequipped)},
-                                   {"risk_ratio", risk_ratio},
                                    {"score", offline::to_json(score, score_config)},
                                    {"created_utc", utc_now()}};
     offline::write_file_atomically(a.json_out, report.dump(2) + "\n");

@@ -153,20 +153,17 @@ void run_export(const ExportArgs& a) {
 
 #ifdef ACAS_HAVE_TUNE
 void print_int8_metrics(const offline::Metrics& m, const tune::TrialModel& trial) {
-  const offline::Metrics study = tune::metrics_from_json(trial.run.metrics);
-  std::cout << std::setprecision(5) << "int8 blob on " << m.encounters << " encounters:";
-  for (std::size_t k = 0; k < 3; ++k) {
-    std::cout << " " << offline::kMetricNames[k] << " " << m.p[k].value << " [" << m.p[k].lo << ", "
-              << m.p[k].hi << "]";
-  }
+  const offline::Metrics study = offline::metrics_from_json(trial.run.metrics);
+  std::cout << "int8 blob on " << m.encounters << " encounters, re-weighted (schemas/metrics.md):\n"
+            << offline::reweighted_table({{"int8 blob", &m}});
   const bool same = offline::to_json(m) == trial.run.metrics;
-  std::cout << "\n";
   if (same) {
     std::cout << "the same as the study recorded for this seed\n";
   } else {
-    std::cout << "the study recorded p_nmac " << study.p[offline::kNmac].value << ", p_alert "
-              << study.p[offline::kAlert].value << ", p_reversal "
-              << study.p[offline::kReversal].value << " for this seed\n";
+    const offline::Reweighted& r = study.reweighted;
+    std::cout << std::setprecision(5) << "the study recorded p_nmac " << r.p[offline::kNmac].value
+              << ", p_alert " << r.p[offline::kAlert].value << ", p_reversal "
+              << r.p[offline::kReversal].value << " for this seed\n";
   }
 }
 
@@ -280,8 +277,8 @@ void add_export_command(CLI::App& app) {
       ->needs(study)
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--gate", a->gates,
-                  "NAME=VALUE, overrides a gate (max_p_nmac, max_p_alert, max_p_reversal, "
-                  "min_action_agreement, require_stable); without --study only "
+                  "NAME=VALUE, overrides a gate (max_p_nmac, max_risk_ratio, max_p_alert, "
+                  "max_p_reversal, min_action_agreement, require_stable); without --study only "
                   "min_action_agreement applies");
   cmd->callback([a, model, study, trial] {
     if (study->count() == 0 && model->count() == 0) {

@@ -49,17 +49,19 @@ TEST(Wilson, KnownIntervals) {
 TEST(Score, ZeroAtTheTargetsAndTheWeightedSum) {
   const ScoreConfig config;
   Metrics m;
+  // The score reads the re-weighted rates: the stratified ones do not move it.
+  m.p[kNmac].value = 0.5;
   for (std::size_t k = 0; k < 3; ++k) {
-    m.p[k].value = config.targets[k];
+    m.reweighted.p[k].value = config.targets[k];
   }
   EXPECT_NEAR(score(m, config).value, 0.0, 1e-12);
   for (std::size_t k = 0; k < 3; ++k) {
-    m.p[k].value = 2.0 * config.targets[k];  // R = 2, S = 1.5
+    m.reweighted.p[k].value = 2.0 * config.targets[k];  // R = 2, S = 1.5
   }
   const Score s = score(m, config);
   EXPECT_NEAR(s.s[kNmac], 1.5, 1e-12);
   EXPECT_NEAR(s.value, 1.5 * (0.05 + 0.80 + 0.15), 1e-12);
-  m.p[kAlert].value = 0.0;  // R = 0, S = -1/2: fewer alerts than the target lower V
+  m.reweighted.p[kAlert].value = 0.0;  // R = 0, S = -1/2: fewer alerts than the target lower V
   EXPECT_LT(score(m, config).value, s.value);
   ScoreConfig bad;
   bad.targets[1] = 0.0;
@@ -77,10 +79,39 @@ TEST(Evaluate, UnequippedReproducesTheNominalNmacLabels) {
   }
   const Metrics m = summarize(set.encounters, outcomes);
   EXPECT_EQ(m.p[kNmac].value, 0.5);
-  // Re-weighted to the generator's own distribution: the natural share of the candidates.
-  EXPECT_NEAR(
-      m.weighted[kNmac],
-      static_cast<double>(set.nominal_nmac_candidates) / static_cast<double>(set.candidates), 1e-9);
+  // Re-weighted to the generator's own distribution: the natural share of the candidates, which
+  // is also the nominal NMAC rate, so the unequipped risk ratio is 1.
+  const double natural =
+      static_cast<double>(set.nominal_nmac_candidates) / static_cast<double>(set.candidates);
+  const Reweighted& r = m.reweighted;
+  EXPECT_NEAR(r.p[kNmac].value, natural, 1e-9);
+  EXPECT_NEAR(r.nominal_nmac_rate, natural, 1e-9);
+  ASSERT_TRUE(r.risk_ratio.has_value());
+  EXPECT_NEAR(r.risk_ratio->value, 1.0, 1e-12);
+  EXPECT_EQ(r.strata[0].events[kNmac], 0U);
+  EXPECT_EQ(r.strata[1].events[kNmac], 300U);
+  EXPECT_EQ(r.strata[0].encounters + r.strata[1].encounters, 600U);
+  // Within a stratum the uniform source's weights are equal: Kish size = encounters.
+  EXPECT_NEAR(r.strata[1].effective_size, 300.0, 1e-6);
+  EXPECT_LT(r.effective_size, 600.0);  // the strata's weights differ
+}
+
+TEST(Evaluate, MetricsSurviveTheirJson) {
+  const GeneratedSet set = generate_uniform_set({}, {}, 200, 0.5, 22, 2);
+  FlyOptions options;
+  options.threads = 2;
+  const Metrics m =
+      summarize(set.encounters, fly_encounters(set.encounters, unequipped_policy(), options));
+  const nlohmann::json j = to_json(m);
+  EXPECT_EQ(to_json(metrics_from_json(j)), j);
+  EXPECT_TRUE(j.at("reweighted").contains("method"));
+  // A set without nominal NMACs has no risk ratio, in JSON as null.
+  const GeneratedSet none = generate_uniform_set({}, {}, 50, 0.0, 23, 2);
+  const Metrics n =
+      summarize(none.encounters, fly_encounters(none.encounters, unequipped_policy(), options));
+  EXPECT_FALSE(n.reweighted.risk_ratio.has_value());
+  EXPECT_TRUE(to_json(n).at("reweighted").at("risk_ratio").is_null());
+  EXPECT_FALSE(metrics_from_json(to_json(n)).reweighted.risk_ratio.has_value());
 }
 
 TEST(Evaluate, OutcomesDoNotDependOnTheThreadCount) {

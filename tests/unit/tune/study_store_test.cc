@@ -35,6 +35,11 @@ nlohmann::json metrics_json(double nmac, double alert, double reversal) {
   m.p[kNmac] = wilson(static_cast<std::size_t>(nmac * 1000), 1000);
   m.p[kAlert] = wilson(static_cast<std::size_t>(alert * 1000), 1000);
   m.p[kReversal] = wilson(static_cast<std::size_t>(reversal * 1000), 1000);
+  // An unweighted set of one stratum: the re-weighted figures are the same rates.
+  m.reweighted.strata[0].encounters = 1000;
+  for (std::size_t k = 0; k < 3; ++k) {
+    m.reweighted.p[k] = {m.p[k].value, m.p[k].lo, m.p[k].hi};
+  }
   return to_json(m);
 }
 
