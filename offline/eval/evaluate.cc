@@ -233,7 +233,7 @@ std::string interval_cell(const Interval& i) {
 
 std::string reweighted_table(const std::vector<NamedMetrics>& rows) {
   constexpr int kName = 48;
-  constexpr int kCell = 30;
+  constexpr int kCell = 34;
   std::ostringstream out;
   out << std::left << std::setw(kName) << "policy" << std::setw(kCell) << "P(NMAC) [95% CI]"
       << std::setw(kCell) << "P(Alert)" << std::setw(kCell) << "P(Reversal)"
@@ -242,7 +242,7 @@ std::string reweighted_table(const std::vector<NamedMetrics>& rows) {
     const Reweighted& r = row.metrics->reweighted;
     out << std::setw(kName) << row.name;
     for (std::size_t k = 0; k < 3; ++k) {
-      out << std::setw(kCell) << interval_cell(r.p[k]);
+      out << std::setw(kCell) << interval_cell(r.p[k]) + " ";
     }
     out << (r.risk_ratio ? interval_cell(*r.risk_ratio) : "- (no nominal NMAC)") << "\n";
   }

@@ -3,10 +3,11 @@
 // it sends the ownship state, `intruders` track updates (three frames each) and SYNC, and reads
 // the answer; the compute time of each cycle is what the flight computer itself reports in its
 // STATUS page 1 (LastCycleTime: from the SYNC taken off the socket to the advisory frames ready:
-// observations, one batched int8 inference, the multi-threat rule). The network is the paper's
-// 25 -> 7 x 512 -> 9, random weights (the kernels' time does not depend on the values).
+// observations, one batched inference, the multi-threat rule). The network is the paper's
+// 25 -> 7 x 512 -> 9, random weights of either precision (the kernels' time does not depend on
+// the values).
 //
-//   fc_cycle_bench [--cycles=10000] [--intruders=32] [--kernel=NAME]
+//   fc_cycle_bench [--cycles=10000] [--intruders=32] [--kernel=NAME] [--precision=int8|int16]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -31,6 +32,7 @@ struct Options {
   std::uint32_t cycles = 10000;
   std::uint32_t intruders = config::kMaxIntruders;
   const char* kernel = nullptr;
+  bool int16 = false;
 };
 
 bool parse(int argc, char** argv, Options& o) {
@@ -40,6 +42,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.cycles = static_cast<std::uint32_t>(std::stoul(a.substr(9)));
     } else if (a.rfind("--intruders=", 0) == 0) {
       o.intruders = static_cast<std::uint32_t>(std::stoul(a.substr(12)));
+    } else if (a == "--precision=int8" || a == "--precision=int16") {
+      o.int16 = a == "--precision=int16";
     } else if (a.rfind("--kernel=", 0) == 0) {
       o.kernel = argv[i] + 9;
     } else {
@@ -92,7 +96,8 @@ int run(const Options& o) {
   std::vector<std::uint16_t> dims = {obs::kFeatureCount};
   dims.insert(dims.end(), 7, 512);
   dims.push_back(advisory::kActionCount);
-  offline::QuantizedModel model = testing::random_network(dims, 42);
+  offline::QuantizedModel model =
+      o.int16 ? testing::random_network16(dims, 42) : testing::random_network(dims, 42);
   model.observation_version = obs::kObservationVersion;
   const offline::SigningKey key = offline::generate_signing_key();
   offline::BlobContents contents;
@@ -159,14 +164,20 @@ int run(const Options& o) {
 
   std::printf(
       "fc_cycle_bench: %u sync-mode cycles, %u intruders, network 25 -> 7 x 512 -> 9, "
-      "kernel %s, %u advisories\n",
-      o.cycles, o.intruders, mlp::to_string(kernel->id), advised);
+      "%s, kernel %s, %u advisories\n",
+      o.cycles, o.intruders, o.int16 ? "int16" : "int8", mlp::to_string(kernel->id), advised);
   report("cycle compute time, STATUS LastCycleTime (us)", compute_us);
   report("round trip on the host, SYNC to last STATUS page (us)", round_trip_us);
   std::printf(
       "STATUS MaxCycleTime %u us; budget 1000000 us (1 Hz): the largest cycle uses %.3f %%\n",
       status.max_cycle_us, 100.0 * status.max_cycle_us / 1e6);
-  return advised == o.cycles ? 0 : 1;
+  if (advised != o.cycles) {
+    std::fprintf(stderr, "fc_cycle_bench: %u of %u cycles without an advisory (%s, %s)\n",
+                 o.cycles - advised, o.cycles, can::to_string(status.mode),
+                 can::to_string(status.reason));
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace

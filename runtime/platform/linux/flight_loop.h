@@ -32,12 +32,13 @@
 namespace acas::platform {
 
 // The largest blob any network within config/capacities.h makes: header, input normalisation,
-// every layer at the widest, the most golden vectors, the largest manifest, trailer, each
-// section padded to its alignment.
+// every layer at the widest and in the widest precision (int16 weights), the most golden vectors,
+// the largest manifest, trailer, each section padded to its alignment.
 inline constexpr std::size_t kMaxBlobBytes =
     blob::kHeaderBytes + 4 * config::round_up(config::kMaxWidth * 4, blob::kSectionAlignment) +
     config::kMaxLayers *
-        (config::round_up(config::kMaxWidth * config::kMaxWidth, blob::kSectionAlignment) +
+        (config::round_up(config::kMaxWidth * config::kMaxWidth * config::kMaxElementBytes,
+                          blob::kSectionAlignment) +
          3 * config::round_up(config::kMaxWidth * 4, blob::kSectionAlignment)) +
     2 * config::round_up(config::kMaxGoldenVectors * config::kMaxWidth * 4,
                          blob::kSectionAlignment) +

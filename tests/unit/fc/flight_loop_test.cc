@@ -200,6 +200,9 @@ TEST(FlightLoop, TheBlobBufferHoldsTheLargestBlob) {
   h.golden_count = config::kMaxGoldenVectors;
   h.manifest_bytes = config::kMaxManifestBytes;
   EXPECT_LE(blob::compute_layout(h).total_bytes, platform::kMaxBlobBytes);
+  // int16 weights, the widest precision, are the largest blob: the buffer is sized for them.
+  h.precision = static_cast<std::uint8_t>(mlp::Precision::kInt16);
+  EXPECT_LE(blob::compute_layout(h).total_bytes, platform::kMaxBlobBytes);
   EXPECT_GT(blob::compute_layout(h).total_bytes + 4096, platform::kMaxBlobBytes)
       << "a bound, not a guess";
 }
