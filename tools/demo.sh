@@ -53,7 +53,7 @@ else
   model="${out}/run/model.fmlp"
   step "train the small preset by double DQN (25 -> 3 x 64 -> 9, about a minute on 2 cores)" \
     "${acas}" train --config configs/train-small.json -o "${out}/run"
-  step "closed-loop evaluation through the int8 runtime engine, beside the unequipped ownship" \
+  step "closed-loop evaluation through the runtime engine, quantized as acas export does, beside the unequipped ownship" \
     "${acas}" eval --model "${model}" --encounters "${out}/eval.enc" --json "${out}/eval.json"
   step "export the policy as a signed blob, calibrated on observations in flight" \
     "${acas}" export --model "${model}" --key "${out}/demo-signer.key" \

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "offline/quantize/quantize.h"
 #include "runtime/core/advisory/actions.h"
 #include "runtime/core/blob/blob_loader.h"
 #include "runtime/core/config/capacities.h"
@@ -98,7 +99,8 @@ class Int8Policy final : public EnginePolicy {
     }
   }
   std::string describe() const override {
-    return std::string("int8 (runtime engine, kernel ") + mlp::to_string(kernel_->id) + ")";
+    return std::string(to_string(engine_.precision())) + " (runtime engine, kernel " +
+           mlp::to_string(kernel_->id) + ")";
   }
 
  private:
@@ -129,7 +131,8 @@ class BlobPolicy final : public EnginePolicy {
                                obs::kObservationVersion, "blob");
   }
   std::string describe() const override {
-    return std::string("int8 blob (runtime loader, kernel ") + mlp::to_string(kernel_->id) + ")";
+    return std::string(to_string(loader_->engine().precision())) +
+           " blob (runtime loader, kernel " + mlp::to_string(kernel_->id) + ")";
   }
 
  private:

@@ -154,8 +154,8 @@ void run_export(const ExportArgs& a) {
 #ifdef ACAS_HAVE_TUNE
 void print_int8_metrics(const offline::Metrics& m, const tune::TrialModel& trial) {
   const offline::Metrics study = offline::metrics_from_json(trial.run.metrics);
-  std::cout << "int8 blob on " << m.encounters << " encounters, re-weighted (schemas/metrics.md):\n"
-            << offline::reweighted_table({{"int8 blob", &m}});
+  std::cout << "the blob on " << m.encounters << " encounters, re-weighted (schemas/metrics.md):\n"
+            << offline::reweighted_table({{"blob", &m}});
   const bool same = offline::to_json(m) == trial.run.metrics;
   if (same) {
     std::cout << "the same as the study recorded for this seed\n";
@@ -221,8 +221,8 @@ void run_study_export(const ExportArgs& a) {
 }  // namespace
 
 void add_export_command(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("export", "Quantize a float model to int8 and write a signed weight blob");
+  auto* cmd = app.add_subcommand(
+      "export", "Quantize a float model (int8 or int16) and write a signed weight blob");
   auto a = std::make_shared<ExportArgs>();
   auto* model = cmd->add_option("--model", a->model, "Float model file")->check(CLI::ExistingFile);
   cmd->add_option("--key", a->key, "Secret signing key (PREFIX.key from acas keygen)")
