@@ -1,8 +1,3 @@
-add_library(acas_test_support STATIC support/random_network.cc)
-target_include_directories(acas_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(acas_test_support PUBLIC acas_quantize acas_mlp)
-acas_project_target(acas_test_support)
-
 # The DBC reader of the CAN contract tests (schemas/acas.dbc); no offline dependencies, so it
 # builds wherever the flight code's tests do.
 add_library(acas_test_dbc STATIC support/dbc.cc)
@@ -22,4 +17,9 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING AND NOT ACAS_SANITIZE)
   add_test(NAME lint COMMAND bash ${PROJECT_SOURCE_DIR}/tools/lint.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(lint PROPERTIES LABELS lint)
+  # lint fails, with its reason, when its compilation database names none of the flight code.
+  add_test(NAME lint_refuses_zero_files
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/lint_zero_files_test.sh
+      ${PROJECT_SOURCE_DIR}/tools/lint.sh)
+  set_tests_properties(lint_refuses_zero_files PROPERTIES LABELS lint)
 endif()

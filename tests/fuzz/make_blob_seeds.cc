@@ -11,7 +11,7 @@
 
 #include "offline/export/blob_writer.h"
 #include "tests/fuzz/test_signing_key.h"
-#include "tests/support/random_network.h"
+#include "tools/harness/random_network.h"
 
 namespace {
 
@@ -30,7 +30,7 @@ struct Shape {
   const char* name;
   std::vector<std::uint16_t> dims;
   std::size_t golden_count;
-  acas::testing::Values values;
+  acas::harness::Values values;
 };
 
 }  // namespace
@@ -45,17 +45,17 @@ int main(int argc, char** argv) {
   const acas::offline::SigningKey key = acas::fuzz::test_signing_key();
 
   const std::vector<Shape> shapes = {
-      {"valid_1_1", {1, 1}, 1, acas::testing::Values::kTypical},
-      {"valid_3_5_2", {3, 5, 2}, 3, acas::testing::Values::kTypical},
-      {"valid_5_16_16_5", {5, 16, 16, 5}, 4, acas::testing::Values::kTypical},
-      {"valid_4_17_3_saturating", {4, 17, 3}, 2, acas::testing::Values::kSaturating},
-      {"valid_2_8_8_8_8_3", {2, 8, 8, 8, 8, 3}, 1, acas::testing::Values::kTypical},
+      {"valid_1_1", {1, 1}, 1, acas::harness::Values::kTypical},
+      {"valid_3_5_2", {3, 5, 2}, 3, acas::harness::Values::kTypical},
+      {"valid_5_16_16_5", {5, 16, 16, 5}, 4, acas::harness::Values::kTypical},
+      {"valid_4_17_3_saturating", {4, 17, 3}, 2, acas::harness::Values::kSaturating},
+      {"valid_2_8_8_8_8_3", {2, 8, 8, 8, 8, 3}, 1, acas::harness::Values::kTypical},
   };
   std::vector<std::uint8_t> first;
   std::uint64_t seed = 1;
   for (const Shape& shape : shapes) {
     acas::offline::QuantizedModel model =
-        acas::testing::random_network(shape.dims, seed++, shape.values);
+        acas::harness::random_network(shape.dims, seed++, shape.values);
     acas::offline::BlobContents contents;
     contents.model = &model;
     for (std::size_t i = 0; i < shape.golden_count * shape.dims.front(); ++i) {

@@ -3,8 +3,8 @@
 if(NOT ACAS_SANITIZE)
   acas_add_test(no_allocation_test
     SOURCES no_allocation_test.cc
-    LIBS acas_blob acas_export acas_test_support acas_platform_linux acas_fc_test_support
-         acas_fc_loop_driver
+    LIBS acas_blob acas_export acas_random_network acas_platform_linux acas_fc_test_support
+         acas_loop_driver
     LABELS alloc)
   if(ACAS_STATIC_LINK)
     target_compile_definitions(no_allocation_test PRIVATE ACAS_WRAP_HEAP=1)

@@ -18,10 +18,10 @@
 #include "runtime/platform/linux/event_loop.h"
 #include "runtime/platform/linux/monotonic_clock.h"
 #include "runtime/platform/linux/unix_transport.h"
-#include "tests/support/random_network.h"
 #include "tests/unit/fc/fc_test_support.h"
-#include "tests/unit/fc/loop_driver.h"
-#include "tests/unit/fc/loop_setup.h"
+#include "tools/harness/loop_driver.h"
+#include "tools/harness/loop_setup.h"
+#include "tools/harness/random_network.h"
 
 // A dynamically linked binary replaces the malloc family by defining it (glibc supports that
 // interposition) and forwards to glibc's internal entry points. A static binary cannot: static
@@ -169,7 +169,7 @@ TEST(NoAllocation, TheTrapSeesAllocations) {
 
 void run_armed(const std::vector<std::uint16_t>& dims, std::size_t inferences) {
   const offline::SigningKey key = offline::generate_signing_key();
-  const offline::QuantizedModel model = testing::random_network(dims, 11);
+  const offline::QuantizedModel model = harness::random_network(dims, 11);
   offline::BlobContents contents;
   contents.model = &model;
   contents.golden_inputs.assign(2 * dims.front(), 0.25F);
@@ -283,7 +283,7 @@ TEST(NoAllocation, FlightCoreCyclesWithAFullTrackTable) {
   ASSERT_EQ(core->configure(config), fc::CoreStatus::kOk);
   ASSERT_EQ(core->load_blob(blob.bytes, blob.trusted, fc::testing::best_kernel(), arena),
             blob::BlobStatus::kOk);
-  fc::testing::InputSender sender;
+  harness::InputSender sender;
   constexpr std::uint32_t kCycles = 5000;
   std::uint32_t advised = 0;
   std::size_t frames_out = 0;
@@ -313,14 +313,14 @@ TEST(NoAllocation, FlightCoreCyclesWithAFullTrackTable) {
 TEST(NoAllocation, FlightLoopCyclesOverTheUnixTransport) {
   const offline::QuantizedModel model = fc::testing::observation_network({64, 64}, 19);
   const fc::testing::TestBlob blob = fc::testing::make_blob(model);
-  const fc::testing::BlobFiles files(blob.key);
+  const harness::BlobFiles files(blob.key);
   files.write_blob(blob.bytes);
-  fc::testing::LoopStorage storage(files, fc::testing::best_kernel());
+  harness::LoopStorage storage(files, fc::testing::best_kernel());
   storage.options.log_fd = -1;
-  fc::testing::LoopDriver driver;
+  harness::LoopDriver driver;
   ASSERT_TRUE(driver.start(*storage.core, storage.options));
-  fc::testing::InputSender sender;
-  std::array<can::Frame, fc::testing::kMaxAnswerFrames> answer{};
+  harness::InputSender sender;
+  std::array<can::Frame, harness::kMaxAnswerFrames> answer{};
   const auto cycle = [&](std::uint32_t k) {
     bool ok = driver.send(sender.ownship(fc::testing::cruising_ownship()));
     for (std::uint8_t id = 0; id < 8; ++id) {

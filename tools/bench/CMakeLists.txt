@@ -5,7 +5,7 @@ acas_project_target(mlp_bench)
 # the int8 kernels are compared with the strongest float code this machine runs. This is not
 # flight code: the kernels themselves keep their own per-file flags inside acas_mlp.
 target_compile_options(mlp_bench PRIVATE -march=native -ffp-contract=fast)
-target_link_libraries(mlp_bench PRIVATE acas_test_support acas_mlp Eigen3::Eigen
+target_link_libraries(mlp_bench PRIVATE acas_random_network acas_mlp Eigen3::Eigen
                       benchmark::benchmark)
 
 # Training throughput of the double-DQN learner (offline/rl); tools/bench/train_vs_torch.sh runs it
@@ -31,4 +31,4 @@ target_link_libraries(tune_bench PRIVATE acas_tune)
 # "Flight cycle time"; a plain program).
 add_executable(fc_cycle_bench fc_cycle_bench.cc)
 acas_project_target(fc_cycle_bench)
-target_link_libraries(fc_cycle_bench PRIVATE acas_fc_loop_driver acas_export acas_test_support)
+target_link_libraries(fc_cycle_bench PRIVATE acas_loop_driver acas_export acas_random_network)

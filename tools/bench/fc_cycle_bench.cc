@@ -19,10 +19,10 @@
 #include "offline/export/blob_writer.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/mlp/dispatch.h"
-#include "tests/support/random_network.h"
-#include "tests/unit/fc/input_sender.h"
-#include "tests/unit/fc/loop_driver.h"
-#include "tests/unit/fc/loop_setup.h"
+#include "tools/harness/input_sender.h"
+#include "tools/harness/loop_driver.h"
+#include "tools/harness/loop_setup.h"
+#include "tools/harness/random_network.h"
 
 namespace {
 
@@ -97,7 +97,7 @@ int run(const Options& o) {
   dims.insert(dims.end(), 7, 512);
   dims.push_back(advisory::kActionCount);
   offline::QuantizedModel model =
-      o.int16 ? testing::random_network16(dims, 42) : testing::random_network(dims, 42);
+      o.int16 ? harness::random_network16(dims, 42) : harness::random_network(dims, 42);
   model.observation_version = obs::kObservationVersion;
   const offline::SigningKey key = offline::generate_signing_key();
   offline::BlobContents contents;
@@ -106,18 +106,18 @@ int run(const Options& o) {
   contents.manifest_json = R"({"bench":"fc_cycle_bench"})";
   const std::vector<std::uint8_t> blob = offline::write_blob(contents, key);
 
-  const fc::testing::BlobFiles files(key);
+  const harness::BlobFiles files(key);
   files.write_blob(blob);
-  fc::testing::LoopStorage storage(files, *kernel);
+  harness::LoopStorage storage(files, *kernel);
   storage.options.log_fd = -1;
-  fc::testing::LoopDriver driver;
+  harness::LoopDriver driver;
   if (!driver.start(*storage.core, storage.options)) {
     std::fprintf(stderr, "fc_cycle_bench: cannot make the socket pair\n");
     return 1;
   }
 
-  fc::testing::InputSender sender;
-  std::array<can::Frame, fc::testing::kMaxAnswerFrames> answer{};
+  harness::InputSender sender;
+  std::array<can::Frame, harness::kMaxAnswerFrames> answer{};
   std::vector<std::uint32_t> compute_us;
   std::vector<std::uint32_t> round_trip_us;
   compute_us.reserve(o.cycles);

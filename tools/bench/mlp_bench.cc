@@ -40,7 +40,7 @@
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/core/mlp/engine.h"
 #include "runtime/core/mlp/kernels/packed_layout.h"
-#include "tests/support/random_network.h"
+#include "tools/harness/random_network.h"
 
 namespace {
 
@@ -54,13 +54,13 @@ constexpr std::size_t kBatches[] = {1, 32};
 
 const acas::offline::QuantizedModel& paper_model() {
   static const acas::offline::QuantizedModel model =
-      acas::testing::random_network(kPaperDims, kSeed);
+      acas::harness::random_network(kPaperDims, kSeed);
   return model;
 }
 
 const acas::offline::QuantizedModel& paper_model16() {
   static const acas::offline::QuantizedModel model =
-      acas::testing::random_network16(kPaperDims, kSeed);
+      acas::harness::random_network16(kPaperDims, kSeed);
   return model;
 }
 
@@ -109,9 +109,9 @@ void bm_quantized(benchmark::State& state, KernelId id) {
   using Input = std::conditional_t<kWide, std::int16_t, std::int8_t>;
   std::vector<Input> x;
   if constexpr (kWide) {
-    x = acas::testing::random_inputs16(batch, kPaperDims.front(), kSeed + 1);
+    x = acas::harness::random_inputs16(batch, kPaperDims.front(), kSeed + 1);
   } else {
-    const auto bytes = acas::testing::random_inputs(batch, kPaperDims.front(), kSeed + 1);
+    const auto bytes = acas::harness::random_inputs(batch, kPaperDims.front(), kSeed + 1);
     x.assign(bytes.begin(), bytes.end());  // first-layer inputs are int8
   }
   std::vector<std::int32_t> acc(batch * engine.output_dim());
@@ -151,7 +151,7 @@ struct FloatNetwork {
 };
 
 Eigen::MatrixXf float_inputs(std::size_t batch) {
-  const auto x = acas::testing::random_inputs(batch, kPaperDims.front(), kSeed + 1);
+  const auto x = acas::harness::random_inputs(batch, kPaperDims.front(), kSeed + 1);
   Eigen::MatrixXf m(kPaperDims.front(), batch);  // one column per batch row
   for (std::size_t b = 0; b < batch; ++b) {
     for (std::size_t i = 0; i < kPaperDims.front(); ++i) {

@@ -15,7 +15,7 @@
 #include "offline/export/signing_key.h"
 #include "runtime/core/blob/crc32c.h"
 #include "runtime/core/mlp/dispatch.h"
-#include "tests/support/random_network.h"
+#include "tools/harness/random_network.h"
 
 namespace acas::blob {
 namespace {
@@ -34,7 +34,7 @@ class BlobLoaderTest : public ::testing::TestWithParam<mlp::Precision> {
     trusted_.keys[0] = key_.public_key;
     trusted_.count = 1;
     model_ =
-        wide() ? testing::random_network16({3, 5, 2}, 42) : testing::random_network({3, 5, 2}, 42);
+        wide() ? harness::random_network16({3, 5, 2}, 42) : harness::random_network({3, 5, 2}, 42);
     model_.observation_version = 7;
     blob_ = make_blob(key_);
     arena_.resize(config::kArenaBytes);

@@ -1,12 +1,8 @@
 # Flight core, track table and multi-threat rule (flight code; host and qemu-user). The blobs are
 # made in the test by the offline exporter, as in tests/unit/blob.
-add_library(acas_fc_inputs STATIC input_sender.cc)
-target_link_libraries(acas_fc_inputs PUBLIC acas_can acas_obs)
-acas_project_target(acas_fc_inputs)
-
 add_library(acas_fc_test_support STATIC fc_test_support.cc)
-target_link_libraries(acas_fc_test_support PUBLIC acas_fc acas_fc_inputs acas_export
-  acas_test_support GTest::gtest)
+target_link_libraries(acas_fc_test_support PUBLIC acas_fc acas_bus_inputs acas_export
+  acas_random_network GTest::gtest)
 acas_project_target(acas_fc_test_support)
 
 acas_add_test(flight_core_test
@@ -14,19 +10,13 @@ acas_add_test(flight_core_test
   LIBS acas_fc_test_support
   LABELS runtime)
 
-# The real flight loop in-process over the Unix transport; the driver and the loop's files and
-# storage (loop_setup) also serve the no-allocation test, the streamer's flight-loop test and the
-# cycle-time benchmark (tools/bench/fc_cycle_bench.cc).
-if(TARGET acas_flight_loop)
-  find_package(Threads REQUIRED)
-  add_library(acas_fc_loop_driver STATIC loop_driver.cc loop_setup.cc)
-  target_link_libraries(acas_fc_loop_driver PUBLIC acas_flight_loop acas_fc_inputs acas_export
-    Threads::Threads)
-  acas_project_target(acas_fc_loop_driver)
-
+# The real flight loop in-process over the Unix transport (tools/harness: the driver and the
+# loop's files and storage, shared with the no-allocation test, the streamer's flight-loop test
+# and the cycle-time benchmark).
+if(TARGET acas_loop_driver)
   acas_add_test(flight_loop_test
     SOURCES flight_loop_test.cc
-    LIBS acas_fc_loop_driver acas_fc_test_support
+    LIBS acas_loop_driver acas_fc_test_support
     LABELS runtime)
 endif()
 

@@ -5,7 +5,7 @@
 #include "offline/export/blob_writer.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/mlp/dispatch.h"
-#include "tests/support/random_network.h"
+#include "tools/harness/random_network.h"
 
 namespace acas::fc::testing {
 
@@ -45,7 +45,7 @@ offline::QuantizedModel observation_network(const std::vector<std::uint16_t>& hi
   std::vector<std::uint16_t> dims = {obs::kFeatureCount};
   dims.insert(dims.end(), hidden.begin(), hidden.end());
   dims.push_back(advisory::kActionCount);
-  offline::QuantizedModel model = acas::testing::random_network(dims, seed);
+  offline::QuantizedModel model = harness::random_network(dims, seed);
   model.observation_version = obs::kObservationVersion;
   for (std::size_t f = 0; f < obs::kFeatureCount; ++f) {
     const obs::FeatureSpec& spec = obs::kFeatureSpecs[f];

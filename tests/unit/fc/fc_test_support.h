@@ -14,7 +14,7 @@
 #include "runtime/core/can/messages.h"
 #include "runtime/core/mlp/kernel.h"
 #include "runtime/core/obs/observation.h"
-#include "tests/unit/fc/input_sender.h"
+#include "tools/harness/input_sender.h"
 
 namespace acas::fc::testing {
 

@@ -11,15 +11,15 @@
 #include "offline/export/blob_writer.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/threat/multi_threat.h"
-#include "tests/support/random_network.h"
 #include "tests/unit/fc/fc_test_support.h"
+#include "tools/harness/random_network.h"
 
 namespace acas::fc {
 namespace {
 
 using can::Mode;
 using can::StatusReason;
-using testing::InputSender;
+using harness::InputSender;
 using testing::Outputs;
 
 class FlightCoreTest : public ::testing::Test {
@@ -164,7 +164,7 @@ TEST_F(FlightCoreTest, ABlobSignedByAnotherKeyIsRejected) {
 }
 
 TEST_F(FlightCoreTest, ANetworkOutsideTheObservationContractIsRejected) {
-  offline::QuantizedModel narrow = acas::testing::random_network({5, 8, 9}, 3);
+  offline::QuantizedModel narrow = harness::random_network({5, 8, 9}, 3);
   narrow.observation_version = obs::kObservationVersion;
   offline::BlobContents contents;
   contents.model = &narrow;

@@ -12,8 +12,8 @@
 
 #include "runtime/core/blob/blob_loader.h"
 #include "tests/unit/fc/fc_test_support.h"
-#include "tests/unit/fc/loop_driver.h"
-#include "tests/unit/fc/loop_setup.h"
+#include "tools/harness/loop_driver.h"
+#include "tools/harness/loop_setup.h"
 
 namespace acas::fc {
 namespace {
@@ -31,7 +31,7 @@ class FlightLoopTest : public ::testing::Test {
     options_.blob_retry_cycles = 2;
   }
   testing::Outputs answer() {
-    std::array<can::Frame, testing::kMaxAnswerFrames> frames{};
+    std::array<can::Frame, harness::kMaxAnswerFrames> frames{};
     const std::size_t n = driver_.receive_answer(frames);
     EXPECT_GT(n, 0U) << "no answer from the flight loop";
     return testing::decode_outputs(std::span(frames).first(n));
@@ -59,12 +59,12 @@ class FlightLoopTest : public ::testing::Test {
 
   offline::QuantizedModel model_ = testing::observation_network({16, 16}, 9);
   testing::TestBlob blob_ = testing::make_blob(model_);
-  testing::BlobFiles files_{blob_.key};
-  testing::LoopStorage storage_{files_, testing::best_kernel()};
+  harness::BlobFiles files_{blob_.key};
+  harness::LoopStorage storage_{files_, testing::best_kernel()};
   FlightCore& core_ = *storage_.core;
   platform::FlightLoopOptions& options_ = storage_.options;
-  testing::InputSender sender_;
-  testing::LoopDriver driver_;
+  harness::InputSender sender_;
+  harness::LoopDriver driver_;
 };
 
 TEST_F(FlightLoopTest, SyncModeAnswersEverySyncWithTheAdvisoryAndTheStatus) {
@@ -166,12 +166,12 @@ TEST_F(FlightLoopTest, ReturnsOnAStopRequestAndAtTheCycleLimit) {
   stop = true;
   EXPECT_EQ(driver_.join(), LoopExit::kStopRequested);
 
-  testing::LoopDriver limited;
+  harness::LoopDriver limited;
   options_.stop = nullptr;
   options_.max_cycles = 3;
   options_.core.timing = TimingMode::kRealtime;
   ASSERT_TRUE(limited.start(core_, options_));
-  std::array<can::Frame, testing::kMaxAnswerFrames> frames{};
+  std::array<can::Frame, harness::kMaxAnswerFrames> frames{};
   for (int i = 0; i < 3; ++i) {
     EXPECT_GT(limited.receive_answer(frames), 0U);
   }

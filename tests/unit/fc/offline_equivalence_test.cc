@@ -64,7 +64,7 @@ TEST(OfflineEquivalence, SingleIntruderAdvisoriesEqualTheOfflineEnginePolicy) {
   ASSERT_EQ(core->load_blob(blob.bytes, blob.trusted, kernel, arena), blob::BlobStatus::kOk);
 
   const offline::DynamicsConfig dynamics;
-  testing::InputSender sender;
+  harness::InputSender sender;
   std::uint32_t cycle = 0;
   std::uint8_t sequence = 0;  // one tracker across encounters: the sequence runs on
   std::size_t cycles = 0;

@@ -11,7 +11,7 @@ namespace acas::tracks {
 namespace {
 
 using can::FrameCounter;
-using fc::testing::InputSender;
+using harness::InputSender;
 
 obs::IntruderTrack track_at(float north) {
   return {north, -250.0F, 120.0F, -150.25F, 3.5F, -1.0625F};

@@ -1,4 +1,4 @@
 acas_add_test(mlp_kernel_exactness_test
   SOURCES kernel_exactness_test.cc
-  LIBS acas_test_support acas_mlp
+  LIBS acas_random_network acas_mlp
   LABELS mlp)

@@ -9,18 +9,18 @@
 
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/core/mlp/engine.h"
-#include "tests/support/random_network.h"
+#include "tools/harness/random_network.h"
 
 namespace acas::mlp {
 namespace {
 
 using config::kRowBlock;
 using config::round_up;
-using testing::random_inputs;
-using testing::random_inputs16;
-using testing::random_network;
-using testing::random_network16;
-using testing::Values;
+using harness::random_inputs;
+using harness::random_inputs16;
+using harness::random_network;
+using harness::random_network16;
+using harness::Values;
 
 std::vector<KernelId> optimized_kernels() {
   std::vector<KernelId> ids;

@@ -15,7 +15,7 @@ target_compile_definitions(offline_nnet_test PRIVATE
 
 acas_add_test(offline_quantize_test
   SOURCES quantize_test.cc
-  LIBS acas_quantize acas_nnet acas_test_support
+  LIBS acas_quantize acas_nnet acas_random_network
   LABELS offline)
 
 # int8 against float on 100,000 inputs per ACAS Xu network, with the quantizer's settings search:

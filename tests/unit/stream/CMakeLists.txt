@@ -9,6 +9,6 @@ acas_add_test(stream_test
 if(TARGET acas_flight_loop)
   acas_add_test(stream_flight_loop_test
     SOURCES flight_loop_stream_test.cc
-    LIBS acas_stream acas_rl acas_fc_loop_driver acas_fc_test_support
+    LIBS acas_stream acas_rl acas_loop_driver acas_fc_test_support
     LABELS offline)
 endif()

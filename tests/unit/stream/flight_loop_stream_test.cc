@@ -22,7 +22,7 @@
 #include "runtime/platform/linux/flight_loop.h"
 #include "runtime/platform/linux/unix_transport.h"
 #include "tests/unit/fc/fc_test_support.h"
-#include "tests/unit/fc/loop_setup.h"
+#include "tools/harness/loop_setup.h"
 
 namespace acas::offline {
 namespace {
@@ -55,7 +55,7 @@ struct SignedBlob {
 
   SigningKey key = generate_signing_key();
   std::vector<std::uint8_t> bytes;
-  fc::testing::BlobFiles files;
+  harness::BlobFiles files;
 };
 
 // acas-fc --mode sync in a thread on one end of the pair, with the binary's start-up storage.
@@ -77,7 +77,7 @@ class FlightComputerThread {
 
  private:
   platform::UnixTransport& end_;
-  fc::testing::LoopStorage storage_;
+  harness::LoopStorage storage_;
   std::atomic<bool> stop_{false};
   platform::LoopExit exit_ = platform::LoopExit::kStopRequested;
   std::thread thread_;

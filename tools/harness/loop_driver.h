@@ -11,10 +11,10 @@
 #include "runtime/platform/linux/flight_loop.h"
 #include "runtime/platform/linux/unix_transport.h"
 
-namespace acas::fc::testing {
+namespace acas::harness {
 
 // Frames one answer holds at most: ADVISORY, nine QVALUES, eight STATUS pages.
-inline constexpr std::size_t kMaxAnswerFrames = kMaxAdvisoryFrames + kStatusFrames;
+inline constexpr std::size_t kMaxAnswerFrames = fc::kMaxAdvisoryFrames + fc::kStatusFrames;
 
 class LoopDriver {
  public:
@@ -25,7 +25,7 @@ class LoopDriver {
 
   // Connects the pair (the loop's end with the flight computer's receive filters) and starts the
   // loop; core and options must outlive stop().
-  bool start(FlightCore& core, const platform::FlightLoopOptions& options);
+  bool start(fc::FlightCore& core, const platform::FlightLoopOptions& options);
   // Sends one frame, waiting while the socket queue is full; false after timeout_ms.
   bool send(const can::Frame& frame, int timeout_ms = 10000);
   // Receives frames into `out` until a STATUS page 7 ends an answer (or `out` is full); the
@@ -45,4 +45,4 @@ class LoopDriver {
   platform::LoopExit exit_ = platform::LoopExit::kBadOptions;
 };
 
-}  // namespace acas::fc::testing
+}  // namespace acas::harness

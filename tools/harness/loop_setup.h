@@ -15,7 +15,7 @@
 #include "runtime/core/mlp/kernel.h"
 #include "runtime/platform/linux/flight_loop.h"
 
-namespace acas::fc::testing {
+namespace acas::harness {
 
 // A fresh temporary directory holding the signer's public key (written at once) and, after
 // write_blob, the blob; removed with this object.
@@ -47,8 +47,8 @@ struct LoopStorage {
 
   std::vector<std::uint8_t> blob_buffer;
   std::vector<std::byte> arena;
-  std::unique_ptr<FlightCore> core;
+  std::unique_ptr<fc::FlightCore> core;
   platform::FlightLoopOptions options;
 };
 
-}  // namespace acas::fc::testing
+}  // namespace acas::harness

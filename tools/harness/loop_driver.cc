@@ -1,10 +1,10 @@
-#include "tests/unit/fc/loop_driver.h"
+#include "tools/harness/loop_driver.h"
 
 #include <poll.h>
 
 #include "runtime/core/can/codec.h"
 
-namespace acas::fc::testing {
+namespace acas::harness {
 
 LoopDriver::~LoopDriver() {
   if (thread_.joinable()) {
@@ -12,7 +12,7 @@ LoopDriver::~LoopDriver() {
   }
 }
 
-bool LoopDriver::start(FlightCore& core, const platform::FlightLoopOptions& options) {
+bool LoopDriver::start(fc::FlightCore& core, const platform::FlightLoopOptions& options) {
   const auto filters = platform::flight_filters();
   if (platform::UnixTransport::make_pair(bus_, {&platform::kAnyFrame, 1}, unit_, filters) !=
       platform::TransportStatus::kOk) {
@@ -76,4 +76,4 @@ platform::LoopExit LoopDriver::join() {
   return exit_;
 }
 
-}  // namespace acas::fc::testing
+}  // namespace acas::harness

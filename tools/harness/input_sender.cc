@@ -1,8 +1,8 @@
-#include "tests/unit/fc/input_sender.h"
+#include "tools/harness/input_sender.h"
 
 #include "runtime/core/can/codec.h"
 
-namespace acas::fc::testing {
+namespace acas::harness {
 
 namespace {
 
@@ -41,4 +41,4 @@ can::Frame InputSender::sync(std::uint32_t cycle, bool reset) {
   return encoded(can::SyncMsg{take(sync_), reset, cycle});
 }
 
-}  // namespace acas::fc::testing
+}  // namespace acas::harness

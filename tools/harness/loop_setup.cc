@@ -1,4 +1,4 @@
-#include "tests/unit/fc/loop_setup.h"
+#include "tools/harness/loop_setup.h"
 
 #include <stdlib.h>
 
@@ -7,7 +7,7 @@
 
 #include "runtime/core/config/capacities.h"
 
-namespace acas::fc::testing {
+namespace acas::harness {
 
 namespace fs = std::filesystem;
 
@@ -38,8 +38,8 @@ void BlobFiles::write_blob(std::span<const std::uint8_t> bytes) const {
 LoopStorage::LoopStorage(const BlobFiles& files, const mlp::KernelOps& kernel)
     : blob_buffer(platform::kMaxBlobBytes),
       arena(config::kArenaBytes),
-      core(std::make_unique<FlightCore>()) {
-  options.core.timing = TimingMode::kSync;
+      core(std::make_unique<fc::FlightCore>()) {
+  options.core.timing = fc::TimingMode::kSync;
   options.blob_path = files.blob_path().c_str();
   options.pubkey_path = files.pubkey_path().c_str();
   options.kernel = &kernel;
@@ -47,4 +47,4 @@ LoopStorage::LoopStorage(const BlobFiles& files, const mlp::KernelOps& kernel)
   options.arena = arena;
 }
 
-}  // namespace acas::fc::testing
+}  // namespace acas::harness

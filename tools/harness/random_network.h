@@ -7,7 +7,7 @@
 
 #include "offline/quantize/quantized_model.h"
 
-namespace acas::testing {
+namespace acas::harness {
 
 enum class Values {
   kTypical,     // uniform weights and inputs, multipliers that keep most outputs inside [0, 255]
@@ -33,4 +33,4 @@ std::vector<std::uint8_t> random_inputs(std::size_t batch, std::size_t width, st
 std::vector<std::int16_t> random_inputs16(std::size_t batch, std::size_t width, std::uint64_t seed,
                                           bool hidden = false, Values values = Values::kTypical);
 
-}  // namespace acas::testing
+}  // namespace acas::harness

@@ -1,11 +1,11 @@
-#include "tests/support/random_network.h"
+#include "tools/harness/random_network.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "offline/quantize/fixed_point.h"
 
-namespace acas::testing {
+namespace acas::harness {
 namespace {
 
 // One output row's requantization (hidden) or output affine (last layer), for both precisions:
@@ -139,4 +139,4 @@ std::vector<std::int16_t> random_inputs16(std::size_t batch, std::size_t width, 
   return x;
 }
 
-}  // namespace acas::testing
+}  // namespace acas::harness

@@ -8,7 +8,7 @@
 #include "runtime/core/can/frame.h"
 #include "runtime/core/obs/observation.h"
 
-namespace acas::fc::testing {
+namespace acas::harness {
 
 class InputSender {
  public:
@@ -32,4 +32,4 @@ class InputSender {
   std::uint32_t encode_failures_ = 0;
 };
 
-}  // namespace acas::fc::testing
+}  // namespace acas::harness
