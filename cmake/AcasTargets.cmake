@@ -62,7 +62,18 @@ function(acas_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   acas_project_target(${name})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} acas_gtest_main)
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS "unit;${T_LABELS}")
+  # acas_gtest_main exits 77 when a test skipped and none failed: CTest shows it as Skipped.
+  set_tests_properties(${name} PROPERTIES LABELS "unit;${T_LABELS}" SKIP_RETURN_CODE 77)
+endfunction()
+
+# The tests of binary `binary` that match gtest filter `filter` become a CTest entry of their
+# own, `name` (same labels), and leave the binary's main entry: what may skip on some hosts
+# shows as Skipped by itself, while the rest of the binary still counts as Passed.
+function(acas_split_test binary name filter)
+  get_test_property(${binary} LABELS labels)
+  set_property(TEST ${binary} APPEND PROPERTY ENVIRONMENT "GTEST_FILTER=-${filter}")
+  add_test(NAME ${name} COMMAND ${binary} --gtest_filter=${filter})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_RETURN_CODE 77)
 endfunction()

@@ -1,3 +1,10 @@
+# The main of every GoogleTest binary (a skip makes the binary's CTest entry Skipped) and the
+# host's declared requirements (a skip of something the host must run fails instead).
+add_library(acas_gtest_main STATIC support/gtest_main.cc support/host_requirements.cc)
+target_include_directories(acas_gtest_main PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(acas_gtest_main PUBLIC GTest::gtest)
+acas_project_target(acas_gtest_main)
+
 # The DBC reader of the CAN contract tests (schemas/acas.dbc); no offline dependencies, so it
 # builds wherever the flight code's tests do.
 add_library(acas_test_dbc STATIC support/dbc.cc)

@@ -23,17 +23,18 @@ host_packages=(
   qemu-system-arm cpio  # tools/fce, the emulated flight computer (it downloads the board's arm64 .debs)
   can-utils python3-can  # stream_test: the candump logs we write are read by log2long and python-can
 )
-# `tools/setup.sh --bench` adds what the comparison benchmarks run against (tools/bench): Debian's
-# PyTorch, with the threaded OpenBLAS it needs to be measured fairly (without it, the reference
-# BLAS makes it about ten times slower).
-if [ "${1:-}" = "--bench" ]; then
-  host_packages+=(python3-torch libopenblas0-pthread)
-fi
-# `tools/setup.sh --slurm` adds a one-node Slurm and munge for the `slurm` test label
-# (tests/integration/tune_slurm_test.sh configures and starts them itself).
-if [ "${1:-}" = "--slurm" ]; then
-  host_packages+=(slurmctld slurmd slurm-client munge)
-fi
+for arg in "$@"; do
+  case "${arg}" in
+    # What the comparison benchmarks run against (tools/bench): Debian's PyTorch, with the
+    # threaded OpenBLAS it needs to be measured fairly (without it, the reference BLAS makes it
+    # about ten times slower).
+    --bench) host_packages+=(python3-torch libopenblas0-pthread) ;;
+    # A one-node Slurm and munge for tune_slurm_test, which the test command runs
+    # (tests/integration/tune_slurm_test.sh configures and starts the daemons itself).
+    --slurm) host_packages+=(slurmctld slurmd slurm-client munge) ;;
+    *) echo "setup.sh: unknown option ${arg}; options: --bench, --slurm" >&2; exit 2 ;;
+  esac
+done
 # The flight computer is aarch64: its binaries link libsodium statically from Debian's arm64 build.
 arm64_packages=(libsodium-dev:arm64)
 

@@ -43,12 +43,13 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
       $<TARGET_EXISTS:acas_study_plot>)
   set_tests_properties(tune_export_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
 endif()
-# The Slurm executor on a real one-node cluster that the script starts on localhost (root and
-# Debian's slurmctld, slurmd, munge: tools/setup.sh --slurm); skipped where they are missing.
+# The Slurm executor on a real one-node cluster that the script starts on localhost (Debian's
+# slurmctld, slurmd, munge, which the test command installs: tools/setup.sh --slurm). Skipped, and
+# shown as skipped, only when not root; missing packages or daemons that do not start fail it.
 if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
   add_test(NAME tune_slurm_test
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_slurm_test.sh $<TARGET_FILE:acas>)
-  set_tests_properties(tune_slurm_test PROPERTIES LABELS "slurm;offline" TIMEOUT 600
+  set_tests_properties(tune_slurm_test PROPERTIES LABELS "slurm;offline;integration" TIMEOUT 600
     SKIP_RETURN_CODE 77)
 endif()
 # One export recipe: eval of a float model equals eval of the blob export writes from it.

@@ -2,14 +2,17 @@
 # The Slurm executor against a real one-node cluster: munge, slurmctld and slurmd (Debian's
 # slurm-wlm) configured and started on localhost by this script (DESIGN.md, "Facts verified"),
 # then the same tiny study through sbatch job arrays and through the local executor: the same
-# seeds must give the same metrics. Needs root and the packages (tools/setup.sh --slurm); skipped
-# (exit 77) otherwise. Stops only the daemons it started. Usage: tune_slurm_test.sh ACAS_BINARY
+# seeds must give the same metrics. Needs root (skipped, exit 77, otherwise: the daemons run as
+# root and munge) and the packages, which the README's test command installs (tools/setup.sh
+# --slurm): without them it fails. Any failure is one line saying why. Stops only the daemons it
+# started. Usage: tune_slurm_test.sh ACAS_BINARY
 set -euo pipefail
 acas=$(readlink -f "$1")
-for tool in munged mungekey slurmctld slurmd sbatch squeue; do
-  command -v "${tool}" > /dev/null || { echo "tune_slurm_test: ${tool} not installed; skipped"; exit 77; }
+[ "$(id -u)" -eq 0 ] || { echo "tune_slurm_test: needs root to start munged, slurmctld and slurmd; skipped"; exit 77; }
+for tool in munged mungekey slurmctld slurmd sbatch squeue sinfo runuser; do
+  command -v "${tool}" > /dev/null ||
+    { echo "tune_slurm_test: ${tool} is not installed; run tools/setup.sh --slurm" >&2; exit 1; }
 done
-[ "$(id -u)" -eq 0 ] || { echo "tune_slurm_test: needs root; skipped"; exit 77; }
 work=$(mktemp -d /tmp/tune_slurm_test.XXXXXX)
 chmod 755 "${work}"
 pids=()
@@ -26,10 +29,15 @@ cleanup() {
   exit "${status}"
 }
 trap cleanup EXIT
-fail() {
-  echo "tune_slurm_test: $*" >&2
-  tail -5 "${work}"/*.log >&2 2>/dev/null || true
+fail() {  # one line: the reason, then the last line of each daemon log there is
+  local last
+  last=$(tail -qn1 "${work}"/*.log "${work}"/munge/*.log 2>/dev/null | tr '\n' ' ' | cut -c1-400 || true)
+  echo "tune_slurm_test: $*${last:+ (last log lines: ${last})}" >&2
   exit 1
+}
+wait_for_pid_file() {  # FILE DAEMON
+  for _ in $(seq 1 100); do [ -s "$1" ] && return 0; sleep 0.1; done
+  fail "$2 did not start (no pid file $1)"
 }
 host=$(hostname -s)
 
@@ -38,13 +46,13 @@ mkdir -p "${work}/munge" "${work}/munge-run"
 chown munge:munge "${work}/munge" "${work}/munge-run"
 chmod 700 "${work}/munge"
 chmod 755 "${work}/munge-run"
-runuser -u munge -- mungekey -c -k "${work}/munge/munge.key"
+runuser -u munge -- mungekey -c -k "${work}/munge/munge.key" 2> /dev/null || fail "mungekey could not create a key"
 chmod 400 "${work}/munge/munge.key"
 socket="${work}/munge-run/munge.socket"
 runuser -u munge -- munged --key-file="${work}/munge/munge.key" --socket="${socket}" \
   --pid-file="${work}/munge-run/munged.pid" --log-file="${work}/munge/munged.log" \
-  --seed-file="${work}/munge/seed"
-for _ in $(seq 1 100); do [ -s "${work}/munge-run/munged.pid" ] && break; sleep 0.1; done
+  --seed-file="${work}/munge/seed" 2> /dev/null || fail "munged did not start"
+wait_for_pid_file "${work}/munge-run/munged.pid" munged
 pids+=("$(cat "${work}/munge-run/munged.pid")")
 
 mkdir -p "${work}/state" "${work}/spool"
@@ -75,17 +83,18 @@ NodeName=${host} CPUs=$(nproc) State=UNKNOWN
 PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="${work}/slurm.conf"
-slurmctld -i
-for _ in $(seq 1 100); do [ -s "${work}/slurmctld.pid" ] && break; sleep 0.1; done
+slurmctld -i 2> /dev/null || fail "slurmctld did not start"
+wait_for_pid_file "${work}/slurmctld.pid" slurmctld
 pids+=("$(cat "${work}/slurmctld.pid")")
-slurmd
-for _ in $(seq 1 100); do [ -s "${work}/slurmd.pid" ] && break; sleep 0.1; done
+slurmd 2> /dev/null || fail "slurmd did not start"
+wait_for_pid_file "${work}/slurmd.pid" slurmd
 pids+=("$(cat "${work}/slurmd.pid")")
 for _ in $(seq 1 300); do
   sinfo -h -o %T 2>/dev/null | grep -q idle && break
   sleep 0.1
 done
-sinfo -h -o %T | grep -q idle || fail "the node did not come up idle: $(sinfo 2>&1)"
+sinfo -h -o %T 2> /dev/null | grep -q idle ||
+  fail "the node did not come up idle: $(sinfo 2>&1 | tr '\n' ' ')"
 
 # The tiny training run every tuning test trains (seconds each).
 cp "$(dirname "$0")/../data/tune/train-tiny.json" "${work}/train.json"

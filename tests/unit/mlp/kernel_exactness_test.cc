@@ -2,6 +2,7 @@
 // reference kernel bit for bit (TensorFlow Lite Micro's rule), on every shape and value range.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/core/mlp/engine.h"
+#include "tests/support/host_requirements.h"
 #include "tools/harness/random_network.h"
 
 namespace acas::mlp {
@@ -315,6 +317,26 @@ TEST(KernelDispatch, AutomaticChoiceIsTheFastestAvailable) {
   EXPECT_EQ(select_kernel("avx512vnni", none, &ops), DispatchStatus::kCpuUnsupported);
   EXPECT_EQ(select_kernel("neon", cpu, &ops), DispatchStatus::kKernelNotBuilt);
 #endif
+}
+
+// The tests above instantiate the kernels this CPU runs; this one checks that they include every
+// kernel the host is declared to run (ACAS_REQUIRE_KERNELS, tools/host_requirements.sh), so a CI
+// host that lost one cannot pass without testing it.
+TEST(RequiredKernels, EveryDeclaredKernelIsTestedHere) {
+  const std::vector<std::string> names = acas::testing::required_names("ACAS_REQUIRE_KERNELS");
+  if (names.empty()) {
+    GTEST_SKIP() << "ACAS_REQUIRE_KERNELS is not set, so no kernel is declared for this host "
+                    "(tools/test.sh sets it from the CPU)";
+  }
+  const std::vector<KernelId> tested = optimized_kernels();
+  for (const std::string& name : names) {
+    const KernelOps* ops = nullptr;
+    const DispatchStatus status = select_kernel(name.c_str(), detect_cpu_features(), &ops);
+    ASSERT_EQ(status, DispatchStatus::kOk) << "ACAS_REQUIRE_KERNELS names " << name
+                                           << ", which cannot run here: " << to_string(status);
+    EXPECT_NE(std::find(tested.begin(), tested.end(), ops->id), tested.end())
+        << name << " runs here but the exactness tests do not instantiate it";
+  }
 }
 
 }  // namespace

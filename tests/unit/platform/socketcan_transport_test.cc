@@ -20,6 +20,7 @@
 #include <string>
 
 #include "runtime/platform/linux/event_loop.h"
+#include "tests/support/host_requirements.h"
 
 namespace acas::platform {
 namespace {
@@ -143,7 +144,8 @@ class OnCanInterface : public ::testing::Test {
   void SetUp() override {
     iface_ = test_interface();
     if (iface_ == nullptr) {
-      GTEST_SKIP() << "set ACAS_TEST_CAN_IFACE to an up CAN interface (tools/vcan-up.sh)";
+      ACAS_SKIP_UNLESS_REQUIRED(
+          "can", "set ACAS_TEST_CAN_IFACE to an up CAN interface (tools/vcan-up.sh)");
     }
     ASSERT_EQ(sender_.open(iface_, {&kAnyFrame, 1}), TransportStatus::kOk)
         << sender_.os_error().call << ": " << sender_.os_error().text();
@@ -180,7 +182,8 @@ TEST_F(OnCanInterface, FramesRoundTripAndTheKernelFilterHolds) {
 
 TEST_F(OnCanInterface, RecoversFromTheInterfaceSetDownAndUp) {
   if (!may_administer()) {
-    GTEST_SKIP() << "set ACAS_TEST_CAN_ADMIN=1 (root) to take the interface down";
+    ACAS_SKIP_UNLESS_REQUIRED("can-admin",
+                              "set ACAS_TEST_CAN_ADMIN=1 (root) to take the interface down");
   }
   // The loss wakes the event loop without any traffic: the kernel flags the socket's error.
   EventLoop loop;
@@ -206,7 +209,8 @@ TEST_F(OnCanInterface, RecoversFromTheInterfaceSetDownAndUp) {
 
 TEST_F(OnCanInterface, FollowsAnInterfaceDeletedAndRecreated) {
   if (!may_administer()) {
-    GTEST_SKIP() << "set ACAS_TEST_CAN_ADMIN=1 (root) to re-create the interface";
+    ACAS_SKIP_UNLESS_REQUIRED("can-admin",
+                              "set ACAS_TEST_CAN_ADMIN=1 (root) to re-create the interface");
   }
   const unsigned old_index = receiver_.ifindex();
   const std::string name(iface_);

@@ -16,9 +16,6 @@ set_tests_properties(offline_rl_learns_test PROPERTIES TIMEOUT 900)
 # One CTest entry per precision, so that the bf16 case's skip (a build without the AVX512_BF16
 # kernel, where the bit-identical portable kernel needs over 13 minutes) shows in the summary
 # while the fp32 case still counts as passed.
-set_tests_properties(offline_rl_learns_test PROPERTIES
-  ENVIRONMENT "GTEST_FILTER=*fp32*")
-add_test(NAME offline_rl_learns_bf16_test COMMAND offline_rl_learns_test --gtest_filter=*bf16*)
-set_tests_properties(offline_rl_learns_bf16_test PROPERTIES
-  LABELS "unit;offline;training" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+acas_split_test(offline_rl_learns_test offline_rl_learns_bf16_test "*bf16*")
+set_tests_properties(offline_rl_learns_bf16_test PROPERTIES TIMEOUT 900)
 target_compile_definitions(offline_rl_test PRIVATE ACAS_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

@@ -13,6 +13,7 @@
 #include "offline/gemm/bf16_gemm.h"
 #include "offline/rl/trainer.h"
 #include "runtime/core/mlp/dispatch.h"
+#include "tests/support/host_requirements.h"
 
 namespace acas::offline {
 namespace {
@@ -25,8 +26,10 @@ TEST_P(SmallPreset, TrainedPolicyIsFarSaferThanUnequipped) {
   config.threads = 2;
   config.learner.precision = GetParam();
   if (GetParam() == Precision::kBf16 && gemm::built_kernel() == gemm::Kernel::kReference) {
-    GTEST_SKIP() << "this build has no AVX512_BF16 kernel; the portable bf16 kernel (the same "
-                    "bits) needs over 13 minutes here (offline_gemm_test checks its bits)";
+    ACAS_SKIP_UNLESS_REQUIRED("bf16",
+                              "this build has no AVX512_BF16 kernel; the portable bf16 kernel (the "
+                              "same bits) needs over 13 minutes here (offline_gemm_test checks "
+                              "its bits)");
   }
   const auto dir = std::filesystem::temp_directory_path() /
                    (GetParam() == Precision::kBf16 ? "acas_learns_test_bf16" : "acas_learns_test");

@@ -4,6 +4,8 @@ acas_add_test(stream_test
   SOURCES candump_log_test.cc track_streamer_test.cc log_replay_test.cc open_loop_test.cc
   LIBS acas_stream acas_rl
   LABELS offline)
+# Our candump logs read by can-utils and python-can (which tools/setup.sh installs).
+acas_split_test(stream_test stream_candump_interop_test "CandumpInterop.*")
 # Against the real flight loop in a thread, with a signed blob: the advisories equal the offline
 # evaluator's (open-loop trace, closed-loop metrics).
 if(TARGET acas_flight_loop)

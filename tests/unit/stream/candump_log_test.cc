@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/host_requirements.h"
+
 namespace acas::offline {
 namespace {
 
@@ -217,7 +219,8 @@ class CandumpInterop : public ::testing::Test {
 
 TEST_F(CandumpInterop, CanUtilsLog2longReadsOurLog) {
   if (!have("command -v log2long")) {
-    GTEST_SKIP() << "can-utils' log2long is not installed (tools/setup.sh installs it)";
+    ACAS_SKIP_UNLESS_REQUIRED("candump-tools",
+                              "can-utils' log2long is not installed (tools/setup.sh installs it)");
   }
   const std::string out = run("log2long < " + write_ours().string());
   EXPECT_NE(out.find("0AC50030   [8]  1F 20 03 04 05 06 07 08"), std::string::npos) << out;
@@ -231,7 +234,8 @@ constexpr const char* kPython = "/usr/bin/python3";
 
 TEST_F(CandumpInterop, PythonCanReadsOurLogAndWeReadItsLog) {
   if (!have(std::string(kPython) + " -c 'import can'")) {
-    GTEST_SKIP() << "python-can is not installed (tools/setup.sh installs python3-can)";
+    ACAS_SKIP_UNLESS_REQUIRED("candump-tools",
+                              "python-can is not installed (tools/setup.sh installs python3-can)");
   }
   const std::string read_script =
       "import can, sys\n"
