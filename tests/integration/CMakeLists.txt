@@ -6,6 +6,10 @@ if(NOT ACAS_SANITIZE)
     LIBS acas_blob acas_export acas_random_network acas_platform_linux acas_fc_test_support
          acas_loop_driver
     LABELS alloc)
+  # The day-long soak (Soak.*): its own entry, label soak (README: "Soak"); under a minute here,
+  # so the dev suite runs it too. The aarch64 preset leaves the label out (qemu-user).
+  acas_split_test(no_allocation_test soak_test "Soak.*")
+  set_tests_properties(soak_test PROPERTIES LABELS "soak" TIMEOUT 600)
   if(ACAS_STATIC_LINK)
     target_compile_definitions(no_allocation_test PRIVATE ACAS_WRAP_HEAP=1)
     target_link_options(no_allocation_test PRIVATE

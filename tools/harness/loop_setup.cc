@@ -1,8 +1,10 @@
 #include "tools/harness/loop_setup.h"
 
+#include <fcntl.h>
 #include <stdlib.h>
+#include <unistd.h>
 
-#include <fstream>
+#include <cstdio>
 #include <stdexcept>
 
 #include "runtime/core/config/capacities.h"
@@ -19,6 +21,7 @@ BlobFiles::BlobFiles(const offline::SigningKey& key) {
   dir_ = pattern;
   offline::write_key_files(key, dir_ / "signer");
   blob_path_ = (dir_ / "policy.blob").string();
+  blob_temp_path_ = blob_path_ + ".tmp";
   pubkey_path_ = (dir_ / "signer.pub").string();
 }
 
@@ -28,11 +31,17 @@ BlobFiles::~BlobFiles() {
 }
 
 void BlobFiles::write_blob(std::span<const std::uint8_t> bytes) const {
-  const std::string temp = blob_path_ + ".tmp";
-  std::ofstream(temp, std::ios::binary)
-      .write(reinterpret_cast<const char*>(bytes.data()),
-             static_cast<std::streamsize>(bytes.size()));
-  fs::rename(temp, blob_path_);
+  const int fd = ::open(blob_temp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  bool ok = fd >= 0;
+  for (std::size_t done = 0; ok && done < bytes.size();) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    ok = n > 0;
+    done += ok ? static_cast<std::size_t>(n) : 0;
+  }
+  ok = fd >= 0 && ::close(fd) == 0 && ok;
+  if (!ok || std::rename(blob_temp_path_.c_str(), blob_path_.c_str()) != 0) {
+    throw std::runtime_error("cannot write " + blob_path_);
+  }
 }
 
 LoopStorage::LoopStorage(const BlobFiles& files, const mlp::KernelOps& kernel)

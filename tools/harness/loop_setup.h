@@ -26,7 +26,9 @@ class BlobFiles {
   BlobFiles(const BlobFiles&) = delete;
   BlobFiles& operator=(const BlobFiles&) = delete;
 
-  // Written aside and renamed into place: a running loop never reads half a file.
+  // Written aside and renamed into place: a running loop never reads half a file. System calls
+  // only, no heap: the soak replaces the blob while the no-allocation trap is set. Throws
+  // std::runtime_error (after which the heap is used) when a call fails.
   void write_blob(std::span<const std::uint8_t> bytes) const;
 
   const std::filesystem::path& dir() const { return dir_; }
@@ -36,6 +38,7 @@ class BlobFiles {
  private:
   std::filesystem::path dir_;
   std::string blob_path_;
+  std::string blob_temp_path_;
   std::string pubkey_path_;
 };
 
