@@ -945,7 +945,12 @@ nlohmann::json load_json_config(const std::filesystem::path& path, const nlohman
     throw ConfigError(
         one_line(source + ": cannot read: " + std::strerror(errno) + "; check the file"));
   }
-  const OrderedJson document = parse_config(text, source);
+  return parse_json_config(text, schema, source);
+}
+
+nlohmann::json parse_json_config(std::string_view text, const nlohmann::json& schema,
+                                 const std::string& source) {
+  const OrderedJson document = parse_config(std::string(text), source);
   validate(document, schema, source);
   return Json(document);
 }

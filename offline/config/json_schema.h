@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace acas::offline {
 
@@ -48,6 +49,9 @@ void validate_json(const nlohmann::ordered_json& document, const nlohmann::json&
 // object, names the line and column or the key's pointer) and validates it; the source in
 // messages is the path as given.
 nlohmann::json load_json_config(const std::filesystem::path& path, const nlohmann::json& schema);
+// The same for text already read; `source` names it in messages.
+nlohmann::json parse_json_config(std::string_view text, const nlohmann::json& schema,
+                                 const std::string& source);
 
 // `document` with every absent property that has a `default` filled in, recursively into objects
 // (including into inserted defaults, so `"default": {}` on a section fills the section's own

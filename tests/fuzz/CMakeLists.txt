@@ -1,4 +1,4 @@
-# Coverage-guided fuzzing of the two parsers of untrusted files (README.md here).
+# Coverage-guided fuzzing of every parser of untrusted input (README.md here).
 #
 # Every build: each target's LLVMFuzzerTestOneInput is linked with replay_main.cc and replays the
 # committed corpus as an ordinary test (labels unit;fuzz-replay), so the GCC, ASan and aarch64
@@ -40,6 +40,18 @@ if(ACAS_BUILD_OFFLINE)
   acas_fuzz_target(blob_resealed_fuzz SOURCES blob_resealed_fuzz.cc LIBS acas_blob acas_export
                    CORPUS blob)
   acas_fuzz_target(nnet_fuzz SOURCES nnet_fuzz.cc LIBS acas_nnet CORPUS nnet)
+  acas_fuzz_target(can_fc_fuzz SOURCES can_fc_fuzz.cc LIBS acas_fc acas_export acas_random_network
+                   CORPUS can_fc)
+  acas_fuzz_target(encounter_file_fuzz SOURCES encounter_file_fuzz.cc LIBS acas_sim
+                   CORPUS encounters)
+  acas_fuzz_target(float_model_fuzz SOURCES float_model_fuzz.cc LIBS acas_model CORPUS fmlp)
+  if(TARGET acas_study)
+    acas_fuzz_target(config_json_fuzz SOURCES config_json_fuzz.cc LIBS acas_rl acas_study
+                     CORPUS config)
+  endif()
+  if(TARGET acas_stream)
+    acas_fuzz_target(candump_log_fuzz SOURCES candump_log_fuzz.cc LIBS acas_stream CORPUS candump)
+  endif()
 
   # Regenerates the blob seeds: make_blob_seeds tests/fuzz/corpus/blob
   if(NOT ACAS_FUZZ)

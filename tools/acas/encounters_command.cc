@@ -46,7 +46,10 @@ offline::GeneratedSet generate_llcem(const GenerateArgs& a, const offline::Dynam
   const offline::llcem::LlcemSource source(model, config, dynamics);
   const offline::GeneratedSet generated = source.generate(a.count, a.fraction, a.seed, a.threads);
   nlohmann::json llcem = offline::llcem::to_json(config);
-  llcem["model"] = {{"path", path}, {"sha256", hex(blob::sha256(bytes))}};
+  // The bundled model by its place in the project, not this machine's path: a set made anywhere
+  // names the same file, and its SHA-256 checks it.
+  llcem["model"] = {{"path", a.model.empty() ? "data/encounter-models/cor_v1.txt (bundled)" : path},
+                    {"sha256", hex(blob::sha256(bytes))}};
   llcem["model_share"] = source.model_share(a.fraction);
   llcem["nominal_nmac_probability"] = generated.nominal_nmac_probability;
   metadata["llcem"] = llcem;
