@@ -1,5 +1,6 @@
 #include "offline/stream/candump_log.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <optional>
@@ -232,8 +233,13 @@ Parsed parse_line(std::string_view line, LogEntry& entry) {
     throw LineError("no space after the timestamp");
   }
   const std::string_view interface = next_column(line, pos);
-  if (interface.empty() || interface.size() > kMaxInterfaceNameChars) {
-    throw LineError("interface name must be 1..15 characters");
+  // As the kernel names interfaces (dev_valid_name): printable, no '/' or ':'. A name we could
+  // not write back as read would make a replayed log differ from the one recorded.
+  const bool valid_chars = std::all_of(interface.begin(), interface.end(), [](char c) {
+    return c > ' ' && c < 0x7F && c != '/' && c != ':';
+  });
+  if (interface.empty() || interface.size() > kMaxInterfaceNameChars || !valid_chars) {
+    throw LineError("interface name must be 1..15 printable characters without '/' or ':'");
   }
   const std::string_view frame = next_column(line, pos);
   if (frame.empty()) {
@@ -251,9 +257,21 @@ Parsed parse_line(std::string_view line, LogEntry& entry) {
   return parse_frame(frame, entry);
 }
 
+// The line as the message shows it: a byte that is not printable as \xHH, so the message stays
+// one readable line whatever the file holds.
 std::string quoted(std::string_view line) {
-  return "'" + std::string(line.substr(0, kMaxQuotedChars)) +
-         (line.size() > kMaxQuotedChars ? "...'" : "'");
+  std::string out = "'";
+  for (const char c : line.substr(0, kMaxQuotedChars)) {
+    if (c >= ' ' && c < 0x7F) {
+      out += c;
+    } else {
+      std::array<char, 5> escaped{};
+      (void)std::snprintf(escaped.data(), escaped.size(), "\\x%02X",
+                          static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += escaped.data();
+    }
+  }
+  return out + (line.size() > kMaxQuotedChars ? "...'" : "'");
 }
 
 }  // namespace

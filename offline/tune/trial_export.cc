@@ -4,6 +4,7 @@
 
 #include "offline/common/atomic_file.h"
 #include "offline/common/digest.h"
+#include "offline/common/provenance_path.h"
 #include "offline/model/float_model_file.h"
 #include "offline/tune/study.h"
 #include "offline/tune/study_task.h"
@@ -100,29 +101,28 @@ json trial_provenance(const StudyStore& store, const TrialModel& m) {
     seeds.push_back(seed);
   }
   const json& evaluation = m.spec.at("evaluation");
-  return {{"study",
-           {{"path", std::filesystem::absolute(store.path()).string()},
-            {"config_sha256", store.config_hash()}}},
-          {"trial",
-           {{"id", m.trial.id},
-            {"origin", to_string(m.trial.origin)},
-            {"parameters", parameters_json(config, m.trial)},
-            {"value", m.trial.value ? json(*m.trial.value) : json()},
-            {"best_seed", m.trial.best_seed},
-            {"alert_variance", m.trial.alert_variance},
-            {"unstable", m.trial.unstable}}},
-          {"reward", m.spec.at("training").at("reward")},
-          {"score", {{"targets", config.score.targets}, {"weights", config.score.weights}}},
-          {"seeds", seeds},
-          {"chosen_seed",
-           {{"index", m.run.seed_index},
-            {"seed", m.run.seed},
-            {"counted", m.counted},
-            {"model", {{"path", m.model_path.string()}, {"sha256", m.model_sha256}}},
-            {"training_config_sha256", config_hash(m.training)}}},
-          {"evaluation_set",
-           {{"path", evaluation.at("encounters")},
-            {"sha256", m.run.result.at("artifacts").at("encounters").at("sha256")}}}};
+  return {
+      {"study", {{"path", provenance_path(store.path())}, {"config_sha256", store.config_hash()}}},
+      {"trial",
+       {{"id", m.trial.id},
+        {"origin", to_string(m.trial.origin)},
+        {"parameters", parameters_json(config, m.trial)},
+        {"value", m.trial.value ? json(*m.trial.value) : json()},
+        {"best_seed", m.trial.best_seed},
+        {"alert_variance", m.trial.alert_variance},
+        {"unstable", m.trial.unstable}}},
+      {"reward", m.spec.at("training").at("reward")},
+      {"score", {{"targets", config.score.targets}, {"weights", config.score.weights}}},
+      {"seeds", seeds},
+      {"chosen_seed",
+       {{"index", m.run.seed_index},
+        {"seed", m.run.seed},
+        {"counted", m.counted},
+        {"model", {{"path", provenance_path(m.model_path)}, {"sha256", m.model_sha256}}},
+        {"training_config_sha256", config_hash(m.training)}}},
+      {"evaluation_set",
+       {{"path", provenance_path(evaluation.at("encounters").get<std::string>())},
+        {"sha256", m.run.result.at("artifacts").at("encounters").at("sha256")}}}};
 }
 
 }  // namespace acas::offline::tune

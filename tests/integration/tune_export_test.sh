@@ -54,7 +54,11 @@ for field in '"provenance"' '"config_sha256"' '"chosen_seed"' '"seeds"' '"reward
   '"int8_evaluation"' '"ci95"' '"gates"' '"git_commit"' '"created_utc"' '"result": "PASS"'; do
   grep -q -- "${field}" "${work}/inspect" || fail "manifest lacks ${field}"
 done
-grep -q "\"path\": \"$(realpath "${study}")\"" "${work}/inspect" || fail "manifest lacks the study path"
+# Provenance names files relative to where the command ran, never by this machine's absolute path.
+grep -q "\"path\": \"$(realpath --relative-to="${PWD}" "${study}")\"" "${work}/inspect" ||
+  fail "manifest lacks the study path relative to the working directory"
+grep -q "\"${work}" "${work}/inspect" && fail "manifest records an absolute path: $(grep "\"${work}" "${work}/inspect")"
+grep -q '"command": "acas export --study' "${work}/inspect" || fail "manifest lacks the command line"
 
 # 2. A gate that cannot pass: nothing written, an existing output untouched.
 echo "previous blob" > "${work}/t2.blob"

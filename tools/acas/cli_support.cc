@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include "offline/common/atomic_file.h"
+#include "offline/common/digest.h"
+#include "offline/common/provenance_path.h"
 #include "offline/export/signing_key.h"
 #include "offline/model/float_model_file.h"
 #include "runtime/core/mlp/dispatch.h"
@@ -96,10 +98,37 @@ ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
   return armed;
 }
 
+namespace {
+std::string& stored_command_line() {
+  static std::string line;
+  return line;
+}
+}  // namespace
+
+void set_command_line(int argc, char** argv) {
+  std::string line = "acas";
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool plain = !arg.empty() && arg.find_first_of(" \t'\"\\$") == std::string::npos;
+    line += " " + (plain ? arg : "'" + arg + "'");
+  }
+  stored_command_line() = line;
+}
+
+const std::string& command_line() {
+  return stored_command_line();
+}
+
 nlohmann::json provenance(const nlohmann::json& source) {
   return {{"created_utc", utc_now()},
           {"toolchain", {{"name", "acas"}, {"version", kVersion}, {"git_commit", kGitCommit}}},
+          {"command", command_line()},
           {"source", source}};
+}
+
+nlohmann::json file_reference(const std::string& path) {
+  return {{"path", offline::provenance_path(path)},
+          {"sha256", offline::sha256_hex(offline::read_file(path))}};
 }
 
 void print_export_report(const std::string& path, const offline::ExportResult& result,

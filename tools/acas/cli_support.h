@@ -55,9 +55,17 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
 
 using offline::hex;
 
+// The command line this process was started with ("acas export --model m.fmlp ..."), recorded
+// in every artifact it writes; main() sets it first.
+void set_command_line(int argc, char** argv);
+const std::string& command_line();
+
 // The manifest fields every blob the CLI writes carries: creation time, toolchain version and
-// commit, and `source` (what it was made from).
+// commit, the command line, and `source` (what it was made from).
 nlohmann::json provenance(const nlohmann::json& source);
+
+// A file an artifact was made from: its path as provenance_path gives it and its SHA-256.
+nlohmann::json file_reference(const std::string& path);
 
 // What export wrote: calibration, the int8-vs-float agreement on the check inputs, the file.
 void print_export_report(const std::string& path, const offline::ExportResult& result,

@@ -6,6 +6,7 @@
 
 #include "offline/common/atomic_file.h"
 #include "offline/common/progress.h"
+#include "offline/common/provenance_path.h"
 #include "offline/config/json_schema.h"
 #include "offline/llcem/generator.h"
 #include "offline/rl/train_config.h"
@@ -48,7 +49,8 @@ offline::GeneratedSet generate_llcem(const GenerateArgs& a, const offline::Dynam
   nlohmann::json llcem = offline::llcem::to_json(config);
   // The bundled model by its place in the project, not this machine's path: a set made anywhere
   // names the same file, and its SHA-256 checks it.
-  llcem["model"] = {{"path", a.model.empty() ? "data/encounter-models/cor_v1.txt (bundled)" : path},
+  llcem["model"] = {{"path", a.model.empty() ? "data/encounter-models/cor_v1.txt (bundled)"
+                                             : offline::provenance_path(path)},
                     {"sha256", hex(blob::sha256(bytes))}};
   llcem["model_share"] = source.model_share(a.fraction);
   llcem["nominal_nmac_probability"] = generated.nominal_nmac_probability;
@@ -71,7 +73,11 @@ void run_generate(const GenerateArgs& a) {
       {"nominal_nmac_fraction", a.fraction ? nlohmann::json(*a.fraction) : nlohmann::json(nullptr)},
       {"dynamics", offline::to_json(config.dynamics)},
       {"created_utc", utc_now()},
-      {"toolchain", {{"version", kVersion}, {"git_commit", kGitCommit}}}};
+      {"toolchain", {{"version", kVersion}, {"git_commit", kGitCommit}}},
+      {"command", command_line()}};
+  if (!a.config.empty()) {
+    metadata["config"] = file_reference(a.config);
+  }
   offline::GeneratedSet generated;
   if (llcem) {
     generated = generate_llcem(a, config.dynamics, metadata);
@@ -155,6 +161,13 @@ void run_info(const std::string& path) {
                 << set.metadata["toolchain"].value("git_commit", "?") << ")";
     }
     std::cout << "\n";
+  }
+  if (set.metadata.contains("command")) {
+    std::cout << "  command           " << set.metadata["command"].get<std::string>() << "\n";
+  }
+  if (set.metadata.contains("config")) {
+    std::cout << "  config            " << set.metadata["config"].value("path", "?") << " (sha256 "
+              << set.metadata["config"].value("sha256", "?") << ")\n";
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include "offline/common/atomic_file.h"
 #include "offline/common/csv_rows.h"
+#include "offline/common/provenance_path.h"
 #include "offline/export/exporter.h"
 #include "offline/model/float_model_file.h"
 #include "offline/quantize/compare.h"
@@ -120,11 +121,14 @@ void run_export(const ExportArgs& a) {
     const offline::EncounterSet set = offline::load_encounter_set(a.calibration_encounters);
     calibration = offline::in_flight_calibration(
         model, set.encounters, std::max<std::size_t>(1, a.calibration_random / 40),
-        offline::generation_dynamics(set), a.calibration_encounters);
+        offline::generation_dynamics(set), offline::provenance_path(a.calibration_encounters));
+    const nlohmann::json reference = file_reference(a.calibration_encounters);
+    calibration.inputs_source["sha256"] = reference.at("sha256");
+    calibration.check_source["sha256"] = reference.at("sha256");
   } else if (!a.calibration_csv.empty()) {
     calibration.inputs = csv_matrix(a.calibration_csv, model.input_dim());
-    calibration.inputs_source = {
-        {"kind", "csv"}, {"path", a.calibration_csv}, {"count", calibration.inputs.cols()}};
+    calibration.inputs_source = {{"kind", "csv"}, {"count", calibration.inputs.cols()}};
+    calibration.inputs_source.update(file_reference(a.calibration_csv));
   } else {
     calibration.inputs = offline::random_inputs(model.input(), a.calibration_random, a.seed);
     calibration.inputs_source = {
@@ -135,9 +139,10 @@ void run_export(const ExportArgs& a) {
     calibration.check_source = {
         {"kind", "uniform in-range"}, {"count", a.check_random}, {"seed", a.seed + 1}};
   }
-  offline::ExportSettings settings = export_settings(
-      a, kernel,
-      provenance({{"float_model", a.model}, {"sha256", hex(blob::sha256(model_bytes))}}));
+  offline::ExportSettings settings =
+      export_settings(a, kernel,
+                      provenance({{"float_model", offline::provenance_path(a.model)},
+                                  {"sha256", hex(blob::sha256(model_bytes))}}));
   const offline::PreparedExport prepared = offline::prepare_export(model, calibration, settings);
 #ifdef ACAS_HAVE_TUNE
   const std::vector<tune::GateResult> results =
@@ -186,10 +191,10 @@ void run_study_export(const ExportArgs& a) {
   const offline::Calibration calibration = tune::run_calibration(m.model, m.training, evaluation);
   offline::ExportSettings settings =
       export_settings(a, kernel,
-                      provenance({{"study", a.study},
+                      provenance({{"study", offline::provenance_path(a.study)},
                                   {"trial", m.trial.id},
                                   {"seed_index", m.run.seed_index},
-                                  {"float_model", m.model_path.string()},
+                                  {"float_model", offline::provenance_path(m.model_path)},
                                   {"sha256", m.model_sha256}}));
   // One quantization; the network is sealed once to be flown as the flight computer loads it and
   // once more, after the gates, with the provenance that records them.

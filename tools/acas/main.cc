@@ -4,9 +4,11 @@
 #include <exception>
 #include <iostream>
 
+#include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
 
 int main(int argc, char** argv) {
+  acas::cli::set_command_line(argc, argv);
   CLI::App app{
       "acas: simulate encounters, train, evaluate, quantize, sign and inspect ACAS policies"};
   app.require_subcommand(1);

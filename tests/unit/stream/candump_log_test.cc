@@ -139,7 +139,11 @@ TEST(CandumpLog, MalformedLinesAreRefusedWithTheirNumberAndText) {
       {"(1700000000.123456) vcan0 123##", "flags digit"},
       {"(1700000000.123456) vcan0 123#00 X", "only T or R"},
       {"(1700000000.123456) vcan0 123#00 R extra", "unexpected text"},
-      {"(1700000000.123456) averyveryverylongname 123#00", "1..15 characters"},
+      {"(1700000000.123456) averyveryverylongname 123#00", "1..15 printable characters"},
+      // Found by candump_log_fuzz: NUL bytes in the name read, then could not be written back.
+      {std::string("(1700000000.123456) \0\0vcan0 123#00", 34),
+       "in '(1700000000.123456) \\x00\\x00vcan0"},
+      {"(1700000000.123456) vcan/0 123#00", "without '/' or ':'"},
       {"(1700000000.123456) vcan0", "no frame"},
   };
   for (const auto& [line, why] : cases) {
@@ -151,7 +155,8 @@ TEST(CandumpLog, MalformedLinesAreRefusedWithTheirNumberAndText) {
       const std::string message = e.what();
       EXPECT_NE(message.find("bad.log:3: "), std::string::npos) << message;
       EXPECT_NE(message.find(why), std::string::npos) << message;
-      EXPECT_NE(message.find(line.substr(0, 30)), std::string::npos) << message;
+      EXPECT_NE(message.find(line.substr(0, 20)), std::string::npos) << message;
+      EXPECT_EQ(message.find('\0'), std::string::npos) << "a NUL in the message";
     }
   }
 }
