@@ -12,7 +12,3 @@ add_subdirectory(eval)
 add_subdirectory(rl)
 add_subdirectory(plot)
 add_subdirectory(tune)
-# The streamer talks CAN through the Linux platform's transports.
-if(TARGET acas_platform_linux)
-  add_subdirectory(stream)
-endif()

@@ -29,4 +29,13 @@ if(NOT CMAKE_CROSSCOMPILING AND NOT ACAS_SANITIZE)
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/lint_zero_files_test.sh
       ${PROJECT_SOURCE_DIR}/tools/lint.sh)
   set_tests_properties(lint_refuses_zero_files PROPERTIES LABELS lint)
+  # docs/DESIGN.md's dependency arrows, checked on every #include of the tree, and shown to fail
+  # on a tree with wrong ones.
+  add_test(NAME include_rules_test
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/include_rules_test.sh ${PROJECT_SOURCE_DIR})
+  add_test(NAME include_rules_catches_a_wrong_include
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/include_rules_catch_test.sh
+      ${PROJECT_SOURCE_DIR}/tests/integration/include_rules_test.sh)
+  set_tests_properties(include_rules_test include_rules_catches_a_wrong_include PROPERTIES
+    LABELS lint)
 endif()

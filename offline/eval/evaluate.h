@@ -2,7 +2,7 @@
 // flight code's observation and advisory state, batched across encounters, on several threads;
 // then the DESIGN.md metrics with 95 % confidence intervals and the paper's score. Open loop and
 // the per-cycle advisory trace are the offline side of the flight computer's end-to-end tests
-// (offline/stream): the same encounters over CAN must give the same advisories.
+// (tools/stream): the same encounters over CAN must give the same advisories.
 #pragma once
 
 #include <Eigen/Core>

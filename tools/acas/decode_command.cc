@@ -16,8 +16,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "offline/stream/candump_log.h"
-#include "offline/stream/track_streamer.h"
+#include "tools/stream/candump_log.h"
+#include "tools/stream/track_streamer.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/can/counter_check.h"
 #include "tools/acas/commands.h"

@@ -4,9 +4,9 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "offline/stream/candump_log.h"
-#include "offline/stream/log_replay.h"
-#include "offline/stream/socketcan_link.h"
+#include "tools/stream/candump_log.h"
+#include "tools/stream/log_replay.h"
+#include "tools/stream/socketcan_link.h"
 #include "tools/acas/commands.h"
 
 namespace acas::cli {

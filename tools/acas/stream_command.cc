@@ -1,4 +1,4 @@
-// `acas stream`: plays an encounter set to a flight computer over SocketCAN (offline/stream) and
+// `acas stream`: plays an encounter set to a flight computer over SocketCAN (tools/stream) and
 // shows its advisories as they come; writes the report, the advisory trace and the CAN record.
 #include <cstdio>
 #include <iomanip>
@@ -9,8 +9,8 @@
 #include "offline/eval/trace.h"
 #include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
-#include "offline/stream/socketcan_link.h"
-#include "offline/stream/track_streamer.h"
+#include "tools/stream/socketcan_link.h"
+#include "tools/stream/track_streamer.h"
 #include "runtime/core/advisory/actions.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"

@@ -1,4 +1,4 @@
-# The track streamer, the can-utils log format and its replay (offline/stream), and the
+# The track streamer, the can-utils log format and its replay (tools/stream), and the
 # evaluator's open loop and advisory trace they are compared with.
 acas_add_test(stream_test
   SOURCES candump_log_test.cc track_streamer_test.cc log_replay_test.cc open_loop_test.cc

@@ -3,7 +3,7 @@
 // counted, what is refused (with the line), and that what we write is candump's line byte for
 // byte. With can-utils' log2long and python-can installed (tools/setup.sh), both read our log and
 // we read python-can's.
-#include "offline/stream/candump_log.h"
+#include "tools/stream/candump_log.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

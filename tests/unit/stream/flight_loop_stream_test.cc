@@ -16,7 +16,7 @@
 #include "offline/quantize/quantize.h"
 #include "offline/rl/trainer.h"
 #include "offline/sim/uniform_generator.h"
-#include "offline/stream/track_streamer.h"
+#include "tools/stream/track_streamer.h"
 #include "runtime/core/fc/flight_core.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/platform/linux/flight_loop.h"

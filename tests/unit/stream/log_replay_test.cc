@@ -1,7 +1,7 @@
 // Replaying a candump log onto a transport: every 29-bit data frame arrives, in order and
 // unchanged; 11-bit and error frames are skipped and counted; timestamps pace the replay unless
 // --fast; a frame the transport refuses names its line.
-#include "offline/stream/log_replay.h"
+#include "tools/stream/log_replay.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // silent or faulty flight computer is reported with its mode and reason; corrupted and repeated
 // frames are counted and ignored; the record reads back as a candump log. The real flight loop
 // is in flight_loop_stream_test.cc.
-#include "offline/stream/track_streamer.h"
+#include "tools/stream/track_streamer.h"
 
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -17,7 +17,7 @@
 
 #include "offline/eval/trace.h"
 #include "offline/sim/uniform_generator.h"
-#include "offline/stream/candump_log.h"
+#include "tools/stream/candump_log.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/can/counter_check.h"
 #include "runtime/platform/linux/unix_transport.h"

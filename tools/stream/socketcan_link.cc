@@ -1,4 +1,4 @@
-#include "offline/stream/socketcan_link.h"
+#include "tools/stream/socketcan_link.h"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "offline/stream/track_streamer.h"
+#include "tools/stream/track_streamer.h"
 
 #include <time.h>
 
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "offline/stream/candump_log.h"
+#include "tools/stream/candump_log.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/can/counter_check.h"
 #include "runtime/platform/linux/event_loop.h"

@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cstddef>
 
-#include "offline/stream/candump_log.h"
+#include "tools/stream/candump_log.h"
 #include "runtime/platform/linux/frame_transport.h"
 
 namespace acas::offline {

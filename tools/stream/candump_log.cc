@@ -1,4 +1,4 @@
-#include "offline/stream/candump_log.h"
+#include "tools/stream/candump_log.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "offline/stream/log_replay.h"
+#include "tools/stream/log_replay.h"
 
 #include <stdexcept>
 #include <string>
