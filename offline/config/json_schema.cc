@@ -918,6 +918,15 @@ OrderedJson parse_config(const std::string& text, const std::string& source) {
     }
     throw ConfigError(one_line(source + ":" + std::to_string(line) + ":" + std::to_string(column) +
                                ": invalid JSON: " + detail + "; fix the syntax there"));
+  } catch (const OrderedJson::out_of_range& e) {
+    // Found by config_json_fuzz: a number beyond a double's range (406) escaped as nlohmann's own
+    // exception. It carries no position; the number itself says where.
+    std::string detail = e.what();
+    if (const auto bracket = detail.find("] "); bracket != std::string::npos) {
+      detail = detail.substr(bracket + 2);
+    }
+    throw ConfigError(one_line(source + ": invalid JSON: " + detail +
+                               "; write a number within the range of a double (1.8e308)"));
   }
 }
 

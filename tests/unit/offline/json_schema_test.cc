@@ -356,6 +356,14 @@ TEST_F(LoadJsonConfig, ParseErrorNamesLineAndColumn) {
   EXPECT_EQ(empty.rfind("train.json:1:1: invalid JSON:", 0), 0U) << empty;
 }
 
+// Found by config_json_fuzz: a number beyond a double's range escaped as nlohmann's own
+// exception instead of the one-line config error.
+TEST_F(LoadJsonConfig, ANumberBeyondADoubleIsAConfigError) {
+  EXPECT_EQ(error_loading(R"({"dqn": {"learning_rate": 2229196E849196}})"),
+            "train.json: invalid JSON: number overflow parsing '2229196E849196'; write a number "
+            "within the range of a double (1.8e308)");
+}
+
 TEST_F(LoadJsonConfig, DuplicateKeyIsAnError) {
   EXPECT_EQ(error_loading(R"({"dqn": {"learning_rate": 0.01, "gamma": 0.9, "gamma": 0.5}})"),
             "train.json: /dqn/gamma: key written twice in one object; keep one of them");
