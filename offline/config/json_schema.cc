@@ -233,8 +233,11 @@ bool is_integral(const J& value) {
   if (!value.is_number_float()) {
     return false;
   }
+  // Found by config_json_fuzz: 2.7e25 is a whole number, but no reader's integer holds it (a
+  // conversion of it to std::size_t is undefined behaviour), so "integer" means one within 64 bits.
   const double d = value.template get<double>();
-  return std::isfinite(d) && std::trunc(d) == d;
+  constexpr double kTwoTo63 = 9223372036854775808.0;
+  return std::isfinite(d) && std::trunc(d) == d && d >= -kTwoTo63 && d < 2.0 * kTwoTo63;
 }
 
 template <class J>

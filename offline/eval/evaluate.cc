@@ -10,6 +10,7 @@
 #include <string>
 
 #include "offline/common/parallel.h"
+#include "runtime/core/advisory/actions.h"
 #include "runtime/core/obs/observation.h"
 
 namespace acas::offline {
@@ -49,7 +50,8 @@ void fly_chunk(const std::vector<Encounter>& encounters, std::size_t begin, std:
     for (std::size_t j = 0; j < active.size(); ++j) {
       EncounterRun& run = runs[active[j]];
       const std::uint32_t t = run.state().time_s;
-      record_step(out[begin + active[j]], t, fly_step(run, actions[j], options.open_loop));
+      record_step(out[begin + active[j]], t, actions[j],
+                  fly_step(run, actions[j], options.open_loop));
       if (traces != nullptr) {
         (*traces)[begin + active[j]].push_back(actions[j]);
       }
@@ -83,7 +85,29 @@ StepResult fly_step(EncounterRun& run, std::uint8_t action, bool open_loop) {
   return result;
 }
 
-void record_step(EncounterOutcome& outcome, std::uint32_t t, const StepResult& result) {
+namespace {
+
+// Whether `sense` reverses `within`, the axis's sense in the current alert, which it then becomes.
+bool reverses_within(std::int8_t sense, std::int8_t& within) {
+  const bool flipped = sense != 0 && within != 0 && sense != within;
+  within = sense != 0 ? sense : within;
+  return flipped;
+}
+
+}  // namespace
+
+void record_step(EncounterOutcome& outcome, std::uint32_t t, std::uint8_t action,
+                 const StepResult& result) {
+  if (!result.events.alert) {
+    outcome.alert_vertical_sense = 0;
+    outcome.alert_horizontal_sense = 0;
+  } else {
+    const bool vertical =
+        reverses_within(advisory::vertical_sense(action), outcome.alert_vertical_sense);
+    const bool horizontal =
+        reverses_within(advisory::horizontal_sense(action), outcome.alert_horizontal_sense);
+    outcome.reversal_within_alert = outcome.reversal_within_alert || vertical || horizontal;
+  }
   if (result.events.alert) {
     if (outcome.first_alert_s < 0) {
       outcome.first_alert_s = static_cast<std::int32_t>(t);
@@ -170,8 +194,9 @@ Metrics summarize(const std::vector<Encounter>& encounters,
   }
   Metrics m;
   m.encounters = outcomes.size();
-  // tallies[metric][stratum]
+  // tallies[metric][stratum]; the within-alert reversal apart, since it is not scored
   std::array<std::array<StratumTally, 2>, 3> tallies{};
+  std::array<StratumTally, 2> within{};
   double alert_seconds = 0.0;
   double weight = 0.0;
   double weight_squared = 0.0;
@@ -180,14 +205,17 @@ Metrics summarize(const std::vector<Encounter>& encounters,
     const double w = encounters[i].weight;
     const std::size_t stratum = encounters[i].nominal_nmac ? 1 : 0;
     const std::array<bool, 3> flags = {o.nmac, o.alert, o.reversal};
-    for (std::size_t k = 0; k < 3; ++k) {
-      StratumTally& t = tallies[k][stratum];
+    const auto count = [&](StratumTally& t, bool event) {
       ++t.encounters;
       t.weight += w;
       t.weight_squared += w * w;
-      t.events += flags[k] ? 1 : 0;
-      t.event_weight += flags[k] ? w : 0.0;
+      t.events += event ? 1 : 0;
+      t.event_weight += event ? w : 0.0;
+    };
+    for (std::size_t k = 0; k < 3; ++k) {
+      count(tallies[k][stratum], flags[k]);
     }
+    count(within[stratum], o.reversal_within_alert);
     weight += w;
     weight_squared += w * w;
     alert_seconds += o.alert_seconds;
@@ -208,6 +236,8 @@ Metrics summarize(const std::vector<Encounter>& encounters,
     r.strata[s].share = weight > 0.0 ? t.weight / weight : 0.0;
     r.strata[s].effective_size = effective_size(t.weight, t.weight_squared);
   }
+  m.reversal_within_alert = wilson(within[0].events + within[1].events, m.encounters);
+  m.reweighted_reversal_within_alert = stratified_proportion(within);
   r.effective_size = effective_size(weight, weight_squared);
   r.nominal_nmac_rate = r.strata[1].share;
   if (r.nominal_nmac_rate > 0.0) {
@@ -245,6 +275,11 @@ std::string reweighted_table(const std::vector<NamedMetrics>& rows) {
       out << std::setw(kCell) << interval_cell(r.p[k]) + " ";
     }
     out << (r.risk_ratio ? interval_cell(*r.risk_ratio) : "- (no nominal NMAC)") << "\n";
+  }
+  for (const NamedMetrics& row : rows) {
+    out << std::setw(kName) << row.name << "P(Reversal) within an alert (no COC between): "
+        << interval_cell(row.metrics->reweighted_reversal_within_alert) << " ("
+        << row.metrics->reversal_within_alert.count << " encounters)\n";
   }
   for (const NamedMetrics& row : rows) {
     const Reweighted& r = row.metrics->reweighted;
@@ -307,12 +342,16 @@ nlohmann::json to_json(const Metrics& m) {
     j[kMetricNames[k]] = {
         {"value", m.p[k].value}, {"count", m.p[k].count}, {"ci95", {m.p[k].lo, m.p[k].hi}}};
   }
+  const Proportion& w = m.reversal_within_alert;
+  j["p_reversal_within_alert"] = {{"value", w.value}, {"count", w.count}, {"ci95", {w.lo, w.hi}}};
   const Reweighted& r = m.reweighted;
-  nlohmann::json rw = {{"method", kReweightedMethod},
-                       {"effective_size", r.effective_size},
-                       {"nominal_nmac_rate", r.nominal_nmac_rate},
-                       {"risk_ratio", r.risk_ratio ? interval_json(*r.risk_ratio) : nullptr},
-                       {"strata", nlohmann::json::array()}};
+  nlohmann::json rw = {
+      {"method", kReweightedMethod},
+      {"p_reversal_within_alert", interval_json(m.reweighted_reversal_within_alert)},
+      {"effective_size", r.effective_size},
+      {"nominal_nmac_rate", r.nominal_nmac_rate},
+      {"risk_ratio", r.risk_ratio ? interval_json(*r.risk_ratio) : nullptr},
+      {"strata", nlohmann::json::array()}};
   for (std::size_t k = 0; k < 3; ++k) {
     rw[kMetricNames[k]] = interval_json(r.p[k]);
   }
@@ -339,7 +378,11 @@ Metrics metrics_from_json(const nlohmann::json& j) {
     m.p[k] = {p.at("count").get<std::size_t>(), p.at("value").get<double>(),
               p.at("ci95").at(0).get<double>(), p.at("ci95").at(1).get<double>()};
   }
+  const nlohmann::json& w = j.at("p_reversal_within_alert");
+  m.reversal_within_alert = {w.at("count").get<std::size_t>(), w.at("value").get<double>(),
+                             w.at("ci95").at(0).get<double>(), w.at("ci95").at(1).get<double>()};
   const nlohmann::json& rw = j.at("reweighted");
+  m.reweighted_reversal_within_alert = interval_from_json(rw.at("p_reversal_within_alert"));
   Reweighted& r = m.reweighted;
   for (std::size_t k = 0; k < 3; ++k) {
     r.p[k] = interval_from_json(rw.at(kMetricNames[k]));

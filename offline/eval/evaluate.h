@@ -25,7 +25,13 @@ namespace acas::offline {
 struct EncounterOutcome {
   bool nmac = false;
   bool alert = false;
-  bool reversal = false;
+  bool reversal =
+      false;  // schemas/reward.md: a sense opposite to the axis's last, COC between or not
+  // The within-alert variant: a sense opposite to one issued earlier in the same alert, with no
+  // COC between them (TCAS's "reversal RA"; schemas/metrics.md).
+  bool reversal_within_alert = false;
+  std::int8_t alert_vertical_sense = 0;  // senses of the current alert so far (0: none yet)
+  std::int8_t alert_horizontal_sense = 0;
   std::uint32_t seconds_flown = 0;
   std::int32_t first_alert_s = -1;  // -1: never alerted
   std::uint32_t alert_seconds = 0;  // cycles with an alert
@@ -59,8 +65,9 @@ std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encou
 // evaluator and the track streamer both advance encounters through this and the two below, so
 // that the same advisories make the same outcomes.
 StepResult fly_step(EncounterRun& run, std::uint8_t action, bool open_loop);
-// Counts the advisory issued at `t` s into the outcome.
-void record_step(EncounterOutcome& outcome, std::uint32_t t, const StepResult& result);
+// Counts the advisory `action` issued at `t` s, with the events it made, into the outcome.
+void record_step(EncounterOutcome& outcome, std::uint32_t t, std::uint8_t action,
+                 const StepResult& result);
 // Fills what the run's final state decides (NMAC, alert, reversal, separations, time flown).
 void finish_outcome(EncounterOutcome& outcome, const RunState& state);
 
@@ -109,6 +116,10 @@ struct Metrics {
   std::size_t encounters = 0;
   std::array<Proportion, 3> p;  // on the set as it is (stratified sets: stratified)
   Reweighted reweighted;
+  // P(Reversal) within an alert (EncounterOutcome::reversal_within_alert), as the set is and
+  // re-weighted: reported beside P(Reversal), never scored or gated.
+  Proportion reversal_within_alert;
+  Interval reweighted_reversal_within_alert;
   double mean_alert_seconds = 0.0;
 };
 Metrics summarize(const std::vector<Encounter>& encounters,

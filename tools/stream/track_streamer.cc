@@ -8,10 +8,10 @@
 #include <stdexcept>
 #include <utility>
 
-#include "tools/stream/candump_log.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/can/counter_check.h"
 #include "runtime/platform/linux/event_loop.h"
+#include "tools/stream/candump_log.h"
 
 namespace acas::offline {
 
@@ -130,7 +130,7 @@ class Streamer {
         return false;
       }
       const std::uint8_t action = cycle_.advisory->action;
-      record_step(outcome, t, fly_step(run, action, !options_.closed_loop));
+      record_step(outcome, t, action, fly_step(run, action, !options_.closed_loop));
       report_.traces[i].push_back(action);
     }
     finish_outcome(outcome, run.state());

@@ -96,6 +96,37 @@ TEST(Evaluate, UnequippedReproducesTheNominalNmacLabels) {
   EXPECT_LT(r.effective_size, 600.0);  // the strata's weights differ
 }
 
+// The within-alert reversal (schemas/metrics.md): a sense opposite to one issued earlier in the
+// same alert; a COC between the two senses ends the alert, so it is a reversal of schemas/
+// reward.md only.
+TEST(Evaluate, AReversalWithinAnAlertNeedsNoCocBetweenTheSenses) {
+  using advisory::kClearOfConflict;
+  constexpr std::uint8_t kLeft = 3;
+  constexpr std::uint8_t kRight = 5;
+  constexpr std::uint8_t kClimb = 1;
+  const auto fly = [](std::initializer_list<std::uint8_t> actions) {
+    EncounterOutcome o;
+    advisory::AdvisoryState state;
+    std::uint32_t t = 0;
+    bool reversal = false;
+    for (const std::uint8_t a : actions) {
+      StepResult r;
+      r.events = state.update(a);
+      reversal = reversal || r.events.reversal;
+      record_step(o, t++, a, r);
+    }
+    o.reversal = reversal;
+    return o;
+  };
+  EXPECT_TRUE(fly({kLeft, kRight}).reversal_within_alert);
+  EXPECT_TRUE(fly({kLeft, kClimb, kRight}).reversal_within_alert);
+  const EncounterOutcome across = fly({kLeft, kClearOfConflict, kRight});
+  EXPECT_TRUE(across.reversal);
+  EXPECT_FALSE(across.reversal_within_alert);
+  EXPECT_FALSE(fly({kLeft, kClearOfConflict, kClimb, kRight}).reversal_within_alert);
+  EXPECT_FALSE(fly({kLeft, kLeft, kClimb}).reversal_within_alert);
+}
+
 TEST(Evaluate, MetricsSurviveTheirJson) {
   const GeneratedSet set = generate_uniform_set({}, {}, 200, 0.5, 22, 2);
   FlyOptions options;

@@ -364,6 +364,15 @@ TEST_F(LoadJsonConfig, ANumberBeyondADoubleIsAConfigError) {
             "within the range of a double (1.8e308)");
 }
 
+// Found by config_json_fuzz: a whole number beyond 64 bits passed as an integer, and reading it
+// into a std::size_t was undefined behaviour.
+TEST_F(LoadJsonConfig, AnIntegerBeyondSixtyFourBitsIsNotAnInteger) {
+  const std::string message = error_loading(
+      R"({"dqn": {"learning_rate": 0.01, "batch_size": 26666666666666666666666000}})");
+  EXPECT_EQ(message.rfind("train.json: /dqn/batch_size: ", 0), 0U) << message;
+  EXPECT_NE(message.find("integer"), std::string::npos) << message;
+}
+
 TEST_F(LoadJsonConfig, DuplicateKeyIsAnError) {
   EXPECT_EQ(error_loading(R"({"dqn": {"learning_rate": 0.01, "gamma": 0.9, "gamma": 0.5}})"),
             "train.json: /dqn/gamma: key written twice in one object; keep one of them");

@@ -17,10 +17,10 @@
 
 #include "offline/eval/trace.h"
 #include "offline/sim/uniform_generator.h"
-#include "tools/stream/candump_log.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/can/counter_check.h"
 #include "runtime/platform/linux/unix_transport.h"
+#include "tools/stream/candump_log.h"
 
 namespace acas::offline {
 namespace {
@@ -270,7 +270,7 @@ std::vector<EncounterOutcome> check_against_offline(const std::vector<Encounter>
         EXPECT_EQ(in.sync->reset, t == 0);
         EXPECT_EQ(in.sync->counter, cycle % can::kCounterModulo);
       }
-      record_step(outcomes[i], t, fly_step(run, scripted(cycle), !closed_loop));
+      record_step(outcomes[i], t, scripted(cycle), fly_step(run, scripted(cycle), !closed_loop));
       ++cycle;
     }
     finish_outcome(outcomes[i], run.state());
