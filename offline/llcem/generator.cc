@@ -4,6 +4,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "offline/common/atomic_file.h"
+#include "offline/common/digest.h"
+#include "offline/common/provenance_path.h"
 #include "offline/sim/closed_loop.h"
 
 namespace acas::offline::llcem {
@@ -121,6 +124,29 @@ GeneratedSet LlcemSource::generate(std::size_t count, std::optional<double> frac
                          "within the NMAC cylinder (500 ft, 100 ft) for weighting to help";
   return generate_stratified_set([&](std::uint64_t id) { return draw(seed, id, share).encounter; },
                                  request);
+}
+
+LlcemSet generate_llcem_set(const std::string& model_path, const LlcemConfig& config,
+                            const DynamicsConfig& dynamics, std::size_t count,
+                            std::optional<double> nominal_nmac_fraction, std::uint64_t seed,
+                            unsigned threads) {
+  const std::string path = model_path.empty() ? default_model_path().string() : model_path;
+  const std::vector<std::uint8_t> bytes = read_file(path);
+  const Model model = parse_model(
+      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path);
+  const LlcemSource source(model, config, dynamics);
+  LlcemSet set;
+  set.generated = source.generate(count, nominal_nmac_fraction, seed, threads);
+  set.metadata = to_json(config);
+  // The bundled model by its place in the project, not this machine's path: a set made anywhere
+  // names the same file, and its SHA-256 checks it.
+  set.metadata["model"] = {
+      {"path", model_path.empty() ? "data/encounter-models/cor_v1.txt (bundled)"
+                                  : provenance_path(model_path)},
+      {"sha256", sha256_hex(bytes)}};
+  set.metadata["model_share"] = source.model_share(nominal_nmac_fraction);
+  set.metadata["nominal_nmac_probability"] = set.generated.nominal_nmac_probability;
+  return set;
 }
 
 }  // namespace acas::offline::llcem

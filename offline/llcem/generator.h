@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "offline/llcem/model.h"
@@ -74,5 +75,18 @@ class LlcemSource {
   Roles roles_;
   std::array<Clamp, 2> nmac_cell_;
 };
+
+// An LLCEM set as `acas encounters generate --source llcem` and a study's generated evaluation
+// set both make it: the model file read (`model_path`, empty for the bundled one), the set drawn,
+// and the metadata's "llcem" object (schemas/encounters.md: the model by name and SHA-256, the
+// sampler's settings, the mixture's model share, the nominal NMAC probability).
+struct LlcemSet {
+  GeneratedSet generated;
+  nlohmann::json metadata;
+};
+LlcemSet generate_llcem_set(const std::string& model_path, const LlcemConfig& config,
+                            const DynamicsConfig& dynamics, std::size_t count,
+                            std::optional<double> nominal_nmac_fraction, std::uint64_t seed,
+                            unsigned threads);
 
 }  // namespace acas::offline::llcem

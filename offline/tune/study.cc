@@ -9,6 +9,7 @@
 #include "offline/common/atomic_file.h"
 #include "offline/common/counter_rng.h"
 #include "offline/common/digest.h"
+#include "offline/llcem/generator.h"
 #include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "offline/sim/uniform_generator.h"
@@ -272,21 +273,32 @@ StudyStore create_study(const std::filesystem::path& study, const StudyConfig& c
     const std::filesystem::path dir = study_directory(study);
     std::filesystem::create_directories(dir);
     const std::filesystem::path path = dir / "eval.enc";
-    const GeneratedSet generated =
-        generate_uniform_set(c.training.encounters, c.training.dynamics, c.evaluation.count,
-                             c.evaluation.nominal_nmac_fraction, c.evaluation.seed, 0);
+    const bool llcem = c.evaluation.source == "llcem";
     EncounterSet set;
-    set.seed = c.evaluation.seed;
-    set.candidates = generated.candidates;
-    set.nominal_nmac_candidates = generated.nominal_nmac_candidates;
-    set.encounters = generated.encounters;
-    set.metadata = {{"generator", "uniform"},
+    set.metadata = {{"generator", c.evaluation.source},
                     {"count", c.evaluation.count},
                     {"nominal_nmac_fraction", c.evaluation.nominal_nmac_fraction},
                     {"dynamics", to_json(c.training.dynamics)},
-                    {"encounters", to_json(c.training.encounters)},
                     {"created_utc", utc_now()},
                     {"made_by", "acas tune run"}};
+    GeneratedSet generated;
+    if (llcem) {
+      llcem::LlcemSet drawn = llcem::generate_llcem_set(
+          "", llcem::LlcemConfig{}, c.training.dynamics, c.evaluation.count,
+          c.evaluation.nominal_nmac_fraction, c.evaluation.seed, 0);
+      generated = std::move(drawn.generated);
+      set.metadata["llcem"] = std::move(drawn.metadata);
+    } else {
+      generated =
+          generate_uniform_set(c.training.encounters, c.training.dynamics, c.evaluation.count,
+                               c.evaluation.nominal_nmac_fraction, c.evaluation.seed, 0);
+      set.metadata["encounters"] = to_json(c.training.encounters);
+    }
+    set.source = llcem ? EncounterSource::kLlcem : EncounterSource::kUniform;
+    set.seed = c.evaluation.seed;
+    set.candidates = generated.candidates;
+    set.nominal_nmac_candidates = generated.nominal_nmac_candidates;
+    set.encounters = std::move(generated.encounters);
     save_encounter_set(set, path);
     c.evaluation.encounters = path.string();
   } else {

@@ -75,6 +75,7 @@ StudyConfig study_config_from_json(const json& document, const std::string& sour
     c.evaluation.encounters = (path.is_absolute() ? path : base_dir / path).string();
   }
   const json& generate = section(evaluation, "generate");
+  read_if_present(generate, "source", c.evaluation.source);
   read_if_present(generate, "count", c.evaluation.count);
   read_if_present(generate, "nominal_nmac_fraction", c.evaluation.nominal_nmac_fraction);
   read_if_present(generate, "seed", c.evaluation.seed);
@@ -143,7 +144,8 @@ json to_json(const StudyConfig& c) {
                           {"upper", c.space.upper(i)}});
   }
   json evaluation = {{"generate",
-                      {{"count", c.evaluation.count},
+                      {{"source", c.evaluation.source},
+                       {"count", c.evaluation.count},
                        {"nominal_nmac_fraction", c.evaluation.nominal_nmac_fraction},
                        {"seed", c.evaluation.seed}}},
                      {"calibration_encounters", c.evaluation.calibration_encounters}};

@@ -19,8 +19,11 @@
 namespace acas::offline::tune {
 
 struct StudyEvaluation {
-  // An encounter file, or (empty) a set generated once into the study's directory.
+  // An encounter file, or (empty) a set generated once into the study's directory, from the
+  // paper's uniform generator or, as the paper tuned, from LLCEM (bundled model, likelihood
+  // weighting): "uniform" or "llcem".
   std::string encounters;
+  std::string source = "uniform";
   std::size_t count = 2000;
   double nominal_nmac_fraction = 0.5;
   std::uint64_t seed = 7;

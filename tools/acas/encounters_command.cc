@@ -36,26 +36,13 @@ struct GenerateArgs {
 // into the metadata so that a set names exactly what it was drawn from.
 offline::GeneratedSet generate_llcem(const GenerateArgs& a, const offline::DynamicsConfig& dynamics,
                                      nlohmann::json& metadata) {
-  const std::string path =
-      a.model.empty() ? offline::llcem::default_model_path().string() : a.model;
-  const std::vector<std::uint8_t> bytes = offline::read_file(path);
-  const offline::llcem::Model model = offline::llcem::parse_model(
-      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path);
   offline::llcem::LlcemConfig config;
   config.sampler.dirichlet_prior = a.dirichlet_prior;
   config.nmac_method = offline::llcem::nmac_method_from_string(a.nmac_method);
-  const offline::llcem::LlcemSource source(model, config, dynamics);
-  const offline::GeneratedSet generated = source.generate(a.count, a.fraction, a.seed, a.threads);
-  nlohmann::json llcem = offline::llcem::to_json(config);
-  // The bundled model by its place in the project, not this machine's path: a set made anywhere
-  // names the same file, and its SHA-256 checks it.
-  llcem["model"] = {{"path", a.model.empty() ? "data/encounter-models/cor_v1.txt (bundled)"
-                                             : offline::provenance_path(path)},
-                    {"sha256", hex(blob::sha256(bytes))}};
-  llcem["model_share"] = source.model_share(a.fraction);
-  llcem["nominal_nmac_probability"] = generated.nominal_nmac_probability;
-  metadata["llcem"] = llcem;
-  return generated;
+  offline::llcem::LlcemSet set = offline::llcem::generate_llcem_set(
+      a.model, config, dynamics, a.count, a.fraction, a.seed, a.threads);
+  metadata["llcem"] = std::move(set.metadata);
+  return std::move(set.generated);
 }
 
 void run_generate(const GenerateArgs& a) {

@@ -9,6 +9,8 @@
 #include <fstream>
 
 #include "offline/config/json_schema.h"
+#include "offline/sim/encounter_file.h"
+#include "offline/tune/study.h"
 
 namespace acas::offline::tune {
 namespace {
@@ -76,6 +78,44 @@ TEST(StudyConfigTest, PresetsLoad) {
   EXPECT_EQ(paper.training.hidden.size(), 7u);
   EXPECT_EQ(paper.executor.kind, ExecutorKind::kSlurm);
   EXPECT_EQ(paper.evaluation.count, 50000u);
+  // Both tune on LLCEM encounters, half with a nominal NMAC, as the paper did.
+  EXPECT_EQ(small.evaluation.source, "llcem");
+  EXPECT_EQ(paper.evaluation.source, "llcem");
+  EXPECT_EQ(small.evaluation.nominal_nmac_fraction, 0.5);
+  EXPECT_NE(
+      error_of({{"training", json::object()}, {"evaluation", {{"generate", {{"source", "llcm"}}}}}})
+          .find("/evaluation/generate/source"),
+      std::string::npos);
+}
+
+// A study whose evaluation set is generated from LLCEM: drawn once into the study's directory,
+// likelihood-weighted, stratified, naming the bundled model by its project path.
+TEST(StudyConfigTest, AnLlcemEvaluationSetIsGeneratedIntoTheStudy) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "acas_study_llcem_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  StudyConfig c = study_config_from_json(
+      {{"training", json::object()},
+       {"evaluation", {{"generate", {{"source", "llcem"}, {"count", 40}, {"seed", 3}}}}}},
+      "t.json", dir);
+  const StudyStore store = create_study(dir / "s.db", c);
+  const StudyConfig stored = load_study_config(store);
+  const EncounterSet set = load_encounter_set(stored.evaluation.encounters);
+  EXPECT_EQ(set.source, EncounterSource::kLlcem);
+  EXPECT_EQ(set.encounters.size(), 40u);
+  std::size_t nominal = 0;
+  bool weighted = false;
+  for (const Encounter& e : set.encounters) {
+    nominal += e.nominal_nmac ? 1 : 0;
+    weighted = weighted || e.weight != 1.0;
+  }
+  EXPECT_EQ(nominal, 20u);
+  EXPECT_TRUE(weighted);
+  EXPECT_EQ(set.metadata.at("llcem").at("model").at("path"),
+            "data/encounter-models/cor_v1.txt (bundled)");
+  EXPECT_GT(set.metadata.at("llcem").at("nominal_nmac_probability").get<double>(), 0.0);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(StudyConfigTest, BadConfigsAreOneClearMessage) {
