@@ -72,6 +72,14 @@ TrainConfig train_config_from_json(const json& document, const std::string& sour
   read_if_present(reward, "cease_alert", c.reward.cease_alert);
 
   c.encounters = uniform_config_from_json(section(document, "encounters"));
+  const json& episodes = section(document, "encounter_source");
+  std::string kind = "uniform";
+  read_if_present(episodes, "kind", kind);
+  c.source.kind = kind == "llcem" ? EncounterSourceKind::kLlcem
+                  : kind == "mix" ? EncounterSourceKind::kMix
+                                  : EncounterSourceKind::kUniform;
+  read_if_present(episodes, "nmac_rate", c.source.nmac_rate);
+  read_if_present(episodes, "llcem_share", c.source.llcem_share);
   c.dynamics = dynamics_from_json(section(document, "dynamics"));
   const DynamicsConfig& d = c.dynamics;
 
@@ -137,6 +145,12 @@ json to_json(const TrainConfig& c) {
         {"reversal", c.reward.reversal},
         {"cease_alert", c.reward.cease_alert}}},
       {"encounters", to_json(c.encounters)},
+      {"encounter_source",
+       {{"kind", c.source.kind == EncounterSourceKind::kLlcem ? "llcem"
+                 : c.source.kind == EncounterSourceKind::kMix ? "mix"
+                                                              : "uniform"},
+        {"nmac_rate", c.source.nmac_rate},
+        {"llcem_share", c.source.llcem_share}}},
       {"dynamics", to_json(c.dynamics)},
       {"logging",
        {{"log_every_steps", c.log_every_steps},

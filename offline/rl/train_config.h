@@ -16,6 +16,16 @@
 
 namespace acas::offline {
 
+// Where the episodes come from (training_encounters.h).
+enum class EncounterSourceKind : std::uint8_t { kUniform, kLlcem, kMix };
+struct TrainingSource {
+  EncounterSourceKind kind = EncounterSourceKind::kUniform;
+  // LLCEM: the share of episodes drawn from the model's NMAC cell, in [0, 0.95] (0: the model as
+  // it is, about 0.3 % NMACs).
+  double nmac_rate = 0.5;
+  double llcem_share = 0.5;  // mix: the share of episodes from LLCEM, the rest uniform
+};
+
 struct TrainEvaluationConfig {
   std::uint64_t every_steps = 50'000;  // 0: only at the end
   std::size_t encounters = 2000;       // a natural (unstratified) uniform set
@@ -37,7 +47,8 @@ struct TrainConfig {
   double epsilon_end = 0.05;
   std::uint64_t epsilon_decay_steps = 150'000;
   RewardConfig reward;
-  UniformEncounterConfig encounters;
+  UniformEncounterConfig encounters;  // the uniform generator's settings
+  TrainingSource source;
   DynamicsConfig dynamics;
   std::uint64_t log_every_steps = 10'000;
   std::uint64_t checkpoint_every_steps = 50'000;

@@ -18,6 +18,7 @@
 #include "offline/eval/evaluate.h"
 #include "offline/model/float_model_file.h"
 #include "offline/rl/replay_buffer.h"
+#include "offline/rl/training_encounters.h"
 #include "runtime/core/obs/observation.h"
 
 namespace acas::offline {
@@ -120,6 +121,7 @@ struct Trainer::Impl {
   std::string hash;
   std::filesystem::path dir;
   unsigned threads;
+  TrainingEncounters encounter_source;
   QLearner learner;
   ReplayBuffer replay;
   std::vector<std::unique_ptr<Env>> envs;
@@ -141,6 +143,7 @@ struct Trainer::Impl {
         hash(config_hash(c)),
         dir(std::move(d)),
         threads(c.threads == 0 ? default_threads() : c.threads),
+        encounter_source(c),
         learner(initial_network(c), c.learner),
         replay(c.replay_capacity, kFeatures) {
     validate(config.reward);
@@ -160,8 +163,7 @@ struct Trainer::Impl {
   }
 
   void start_episode(Env& env, std::uint64_t id) {
-    env.encounter = draw_uniform_encounter(config.encounters, config.dynamics,
-                                           config.seed ^ kEncounterStream, id);
+    env.encounter = encounter_source.draw(config.seed ^ kEncounterStream, id);
     env.run = std::make_unique<EncounterRun>(env.encounter, config.dynamics);
     env.run->observe(env.obs);
   }
@@ -423,8 +425,7 @@ struct Trainer::Impl {
       env->explore.set_state(r.u64());
       RunState state;
       std::memcpy(&state, r.take(sizeof state).data(), sizeof state);
-      env->encounter = draw_uniform_encounter(config.encounters, config.dynamics,
-                                              config.seed ^ kEncounterStream, id);
+      env->encounter = encounter_source.draw(config.seed ^ kEncounterStream, id);
       env->run = std::make_unique<EncounterRun>(env->encounter, config.dynamics);
       env->run->restore(state);
       for (float& f : env->obs) {

@@ -32,8 +32,9 @@ void read_space(const json& document, SearchSpace& space) {
   Eigen::Index i = 0;
   for (const json& p : parameters) {
     space.names.push_back(p.at("name").get<std::string>());
-    space.lower(i) = p.value("lower", -1.0);
-    space.upper(i) = p.value("upper", 0.0);
+    const bool rate = space.names.back() == "training_nmac_rate";
+    space.lower(i) = p.value("lower", rate ? 0.0 : -1.0);
+    space.upper(i) = p.value("upper", rate ? 0.95 : 0.0);
     ++i;
   }
 }
@@ -117,7 +118,25 @@ StudyConfig study_config_from_json(const json& document, const std::string& sour
   try {
     validate(c.space);
   } catch (const std::invalid_argument& error) {
-    fail("/parameters", std::string(error.what()) + "; give each cost lower < upper in [-1, 0]");
+    fail("/parameters", std::string(error.what()) +
+                            "; give each cost lower < upper in [-1, 0], the training NMAC rate "
+                            "in [0, 0.95]");
+  }
+  for (std::size_t i = 0; i < c.space.names.size(); ++i) {
+    const auto d = static_cast<Eigen::Index>(i);
+    const bool rate = c.space.names[i] == "training_nmac_rate";
+    const double lo = rate ? 0.0 : -1.0;
+    const double hi = rate ? 0.95 : 0.0;
+    const std::string where = "/parameters/" + std::to_string(i);
+    if (c.space.lower(d) < lo || c.space.upper(d) > hi) {
+      fail(where, c.space.names[i] + " must stay within [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "]");
+    }
+    if (rate && c.training.source.kind == EncounterSourceKind::kUniform) {
+      fail(where,
+           "training_nmac_rate is tuned, but the training config draws its episodes from the "
+           "uniform generator; set its encounter_source kind to llcem or mix");
+    }
   }
   if (c.initial_design > c.trials) {
     fail("/initial_design", "is larger than trials (" + std::to_string(c.trials) + ")");
@@ -190,10 +209,11 @@ TrainConfig run_training_config(const StudyConfig& config, const Eigen::VectorXd
   t.seed = config.training.seed + seed_index;
   for (Eigen::Index i = 0; i < config.space.dimension(); ++i) {
     const std::string& name = config.space.names[static_cast<std::size_t>(i)];
-    double& cost = name == "alert"      ? t.reward.alert
-                   : name == "reversal" ? t.reward.reversal
-                                        : t.reward.cease_alert;
-    cost = parameters(i);
+    double& value = name == "alert"                ? t.reward.alert
+                    : name == "reversal"           ? t.reward.reversal
+                    : name == "training_nmac_rate" ? t.source.nmac_rate
+                                                   : t.reward.cease_alert;
+    value = parameters(i);
   }
   return t;
 }

@@ -1,6 +1,7 @@
 # Double DQN: reward, learner, trainer determinism and resume, config validation.
 acas_add_test(offline_rl_test
   SOURCES reward_test.cc q_learner_test.cc trainer_test.cc train_config_test.cc
+          training_encounters_test.cc
   LIBS acas_rl
   LABELS offline)
 
