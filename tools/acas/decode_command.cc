@@ -16,11 +16,11 @@
 #include <type_traits>
 #include <utility>
 
-#include "tools/stream/candump_log.h"
-#include "tools/stream/track_streamer.h"
 #include "runtime/core/can/codec.h"
 #include "runtime/core/can/counter_check.h"
 #include "tools/acas/commands.h"
+#include "tools/stream/candump_log.h"
+#include "tools/stream/track_streamer.h"
 
 namespace acas::cli {
 namespace {

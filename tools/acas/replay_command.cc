@@ -4,10 +4,10 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "tools/acas/commands.h"
 #include "tools/stream/candump_log.h"
 #include "tools/stream/log_replay.h"
 #include "tools/stream/socketcan_link.h"
-#include "tools/acas/commands.h"
 
 namespace acas::cli {
 namespace {

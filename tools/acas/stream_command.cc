@@ -9,11 +9,11 @@
 #include "offline/eval/trace.h"
 #include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
-#include "tools/stream/socketcan_link.h"
-#include "tools/stream/track_streamer.h"
 #include "runtime/core/advisory/actions.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
+#include "tools/stream/socketcan_link.h"
+#include "tools/stream/track_streamer.h"
 
 namespace acas::cli {
 namespace {

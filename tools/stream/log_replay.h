@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cstddef>
 
-#include "tools/stream/candump_log.h"
 #include "runtime/platform/linux/frame_transport.h"
+#include "tools/stream/candump_log.h"
 
 namespace acas::offline {
 

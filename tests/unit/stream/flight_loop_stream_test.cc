@@ -16,13 +16,13 @@
 #include "offline/quantize/quantize.h"
 #include "offline/rl/trainer.h"
 #include "offline/sim/uniform_generator.h"
-#include "tools/stream/track_streamer.h"
 #include "runtime/core/fc/flight_core.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/platform/linux/flight_loop.h"
 #include "runtime/platform/linux/unix_transport.h"
 #include "tests/unit/fc/fc_test_support.h"
 #include "tools/harness/loop_setup.h"
+#include "tools/stream/track_streamer.h"
 
 namespace acas::offline {
 namespace {
