@@ -19,6 +19,11 @@ cat > "${work}/tiny.json" <<'JSON'
 JSON
 
 "${acas}" train --config "${work}/tiny.json" -o "${work}/whole" > /dev/null 2>&1
+# The run directory says what made it: the command line and the config by SHA-256.
+grep -q '"command": "acas train --config' "${work}/whole/provenance.json" ||
+  { echo "train_cli_test: the run records no command line" >&2; exit 1; }
+grep -q "\"sha256\": \"$(sha256sum "${work}/tiny.json" | cut -c1-64)\"" "${work}/whole/provenance.json" ||
+  { echo "train_cli_test: the run records no SHA-256 of its config" >&2; exit 1; }
 
 "${acas}" train --config "${work}/tiny.json" -o "${work}/killed" > /dev/null 2>&1 &
 pid=$!

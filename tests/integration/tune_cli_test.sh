@@ -33,6 +33,8 @@ metrics_of() { sed -n '/"metrics"/,/^  }/p' "$1"; }
 "${acas}" tune status --study "${work}/a.db" > "${work}/a.status"
 [ "$(grep -c ' done ' "${work}/a.status")" -eq 4 ] || { cat "${work}/a.status" >&2; fail "not 4 done trials"; }
 grep -q ' ei ' "${work}/a.status" || fail "no trial was proposed by expected improvement"
+grep -q '"command": "acas tune run --config' "${work}/a.db.runs/provenance.json" ||
+  fail "the study records no command line"
 [ "$(invocations "${work}/a.db")" -eq 8 ] || fail "$(invocations "${work}/a.db") task invocations for 8 runs"
 
 # 2. The same study killed with SIGKILL once two runs are recorded, then resumed.

@@ -126,6 +126,14 @@ nlohmann::json provenance(const nlohmann::json& source) {
           {"source", source}};
 }
 
+void write_provenance_file(const std::filesystem::path& dir, const nlohmann::json& source) {
+  const std::filesystem::path path = dir / "provenance.json";
+  if (!std::filesystem::exists(path)) {
+    std::filesystem::create_directories(dir);
+    offline::write_file_atomically(path, provenance(source).dump(2) + "\n");
+  }
+}
+
 nlohmann::json file_reference(const std::string& path) {
   return {{"path", offline::provenance_path(path)},
           {"sha256", offline::sha256_hex(offline::read_file(path))}};

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -66,6 +67,10 @@ nlohmann::json provenance(const nlohmann::json& source);
 
 // A file an artifact was made from: its path as provenance_path gives it and its SHA-256.
 nlohmann::json file_reference(const std::string& path);
+
+// DIR/provenance.json: provenance(source) for an artifact that is a directory (a training run,
+// a study's runs), written once, by the command that made it; a later one (a resume) keeps it.
+void write_provenance_file(const std::filesystem::path& dir, const nlohmann::json& source);
 
 // What export wrote: calibration, the int8-vs-float agreement on the check inputs, the file.
 void print_export_report(const std::string& path, const offline::ExportResult& result,

@@ -81,6 +81,7 @@ void run_train(const TrainArgs& a) {
                  "build on a CPU with AVX512_BF16)\n";
   }
   offline::Trainer trainer(config, a.output);
+  write_provenance_file(a.output, {{"config", file_reference(a.config)}});
   if (trainer.resumed()) {
     std::cerr << "acas train: resuming " << a.output << " from step " << trainer.steps() << "\n";
   }

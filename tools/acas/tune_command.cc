@@ -13,6 +13,7 @@
 #include "offline/tune/report.h"
 #include "offline/tune/study.h"
 #include "offline/tune/study_task.h"
+#include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
 #ifdef ACAS_HAVE_STUDY_PLOTS
 #include "offline/plot/study_plots.h"
@@ -52,6 +53,7 @@ void run_new(const TuneArgs& a) {
   // Refuse an executor that cannot run here (no sbatch) before the study file exists.
   tune::make_executor(config.executor, self_path(), a.study);
   tune::StudyStore store = tune::create_study(a.study, config);
+  write_provenance_file(tune::study_directory(a.study), {{"config", file_reference(a.config)}});
   std::cout << "acas tune: created " << a.study << " (" << config.initial_design
             << " initial trials, " << config.trials << " in all, " << config.seeds_per_trial
             << " seeds each)\n";
