@@ -138,14 +138,19 @@ std::vector<Eigen::MatrixXf> FloatMlp::forward_layers(const Eigen::MatrixXf& inp
   return tensors;
 }
 
-Eigen::MatrixXf FloatMlp::forward(const Eigen::MatrixXf& inputs) const {
-  Eigen::MatrixXf h = normalize(inputs);
+Eigen::MatrixXf FloatMlp::forward_normalized(const Eigen::MatrixXf& normalized) const {
+  Eigen::MatrixXf h = normalized;
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const DenseLayer& layer = layers_[l];
     Eigen::MatrixXf y = layer.weights * h;
     y.colwise() += layer.bias;
     h = l + 1 < layers_.size() ? Eigen::MatrixXf(y.cwiseMax(0.0F)) : std::move(y);
   }
+  return h;
+}
+
+Eigen::MatrixXf FloatMlp::forward(const Eigen::MatrixXf& inputs) const {
+  const Eigen::MatrixXf h = forward_normalized(normalize(inputs));
   return ((h.array().colwise() * output_.scale.array()).colwise() + output_.offset.array())
       .matrix();
 }

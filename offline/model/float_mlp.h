@@ -67,6 +67,10 @@ class FloatMlp {
   // inputs: input_dim() x samples, physical units. Returns the normalised inputs.
   Eigen::MatrixXf normalize(const Eigen::MatrixXf& inputs) const;
 
+  // normalized: input_dim() x samples, already normalised. Returns the raw network outputs,
+  // before the output affine: the quantities VNN-LIB properties of ACAS Xu are stated over.
+  Eigen::MatrixXf forward_normalized(const Eigen::MatrixXf& normalized) const;
+
   // inputs: input_dim() x samples. Returns output_dim() x samples, after the output affine.
   Eigen::MatrixXf forward(const Eigen::MatrixXf& inputs) const;
   Eigen::VectorXf forward_one(const Eigen::VectorXf& input) const;

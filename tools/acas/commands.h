@@ -12,6 +12,7 @@ void add_blob_commands(CLI::App& app);
 void add_encounters_commands(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_verify_command(CLI::App& app);
 #ifdef ACAS_HAVE_PLOT
 void add_plot_commands(CLI::App& app);
 #endif

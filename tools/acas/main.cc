@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   acas::cli::add_encounters_commands(app);
   acas::cli::add_train_command(app);
   acas::cli::add_eval_command(app);
+  acas::cli::add_verify_command(app);
 #ifdef ACAS_HAVE_PLOT
   acas::cli::add_plot_commands(app);
 #endif

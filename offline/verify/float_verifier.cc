@@ -1,0 +1,297 @@
+#include "offline/verify/float_verifier.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "offline/verify/network_bounds.h"
+
+namespace acas::offline::verify {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A box is not split below a few float32 steps of its inputs: a counterexample is a float32
+// input, and where the exact outputs lie within the margin of an unsafe set's boundary no finer
+// box decides more (splitting on would cover that boundary with ever more boxes).
+double narrowest(double lo, double hi, double region_width) {
+  const double eps = std::numeric_limits<float>::epsilon();
+  return std::max(4.0 * eps * std::max(std::abs(lo), std::abs(hi)), eps * region_width);
+}
+
+struct Outcome {
+  bool safe = false;
+  std::optional<Eigen::VectorXf> counterexample;
+  Eigen::VectorXf outputs;
+  Eigen::Index split = -1;  // the input to bisect; -1 with neither safe nor a counterexample:
+                            // too narrow
+};
+
+class Search {
+ public:
+  Search(const FloatMlp& model, const Property& property, const VerifyOptions& options)
+      : model_(model), property_(property), bounds_(model), options_(options) {
+    for (const Box& b : property.regions) {
+      pending_.push_back(b);
+      widths_.push_back(b.hi - b.lo);
+    }
+    if (options_.timeout_seconds > 0.0) {
+      deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(options_.timeout_seconds));
+    }
+  }
+
+  VerifyResult run() {
+    const auto start = Clock::now();
+    unsigned threads =
+        options_.threads != 0 ? options_.threads : std::thread::hardware_concurrency();
+    threads = std::max(1U, threads);
+    std::vector<std::thread> workers;
+    for (unsigned t = 1; t < threads; ++t) {
+      workers.emplace_back([this] { work(); });
+    }
+    work();
+    for (std::thread& w : workers) {
+      w.join();
+    }
+    VerifyResult r;
+    r.boxes = boxes_.load();
+    r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    if (counterexample_) {
+      r.verdict = Verdict::kViolated;
+      r.counterexample = *counterexample_;
+      r.outputs = outputs_;
+    } else if (timed_out_) {
+      r.reason = "the time limit of " + std::to_string(options_.timeout_seconds) + " s ran out";
+    } else if (narrow_) {
+      r.reason =
+          "a box reached the float32 resolution of its inputs undecided (the outputs lie "
+          "within the rounding margin of the unsafe set's boundary)";
+    } else {
+      r.verdict = Verdict::kHolds;
+    }
+    return r;
+  }
+
+ private:
+  // Depth first on the thread's own box; the other half goes to the shared pool, where an idle
+  // thread finds it.
+  void work() {
+    std::optional<Box> box;
+    for (;;) {
+      if (!box) {
+        std::unique_lock lock(mutex_);
+        ++idle_;
+        ready_.wait(lock, [&] { return stop_ || !pending_.empty() || idle_ == active_threads(); });
+        if (stop_ || pending_.empty()) {
+          stop_ = true;
+          ready_.notify_all();
+          return;
+        }
+        --idle_;
+        box = std::move(pending_.back());
+        pending_.pop_back();
+      }
+      if (stop_.load(std::memory_order_relaxed)) {
+        return;  // another thread found a counterexample, or ran out of time
+      }
+      if (deadline_ && Clock::now() > *deadline_) {
+        finish([&] { timed_out_ = true; });
+        return;
+      }
+      const Outcome o = bound(*box);
+      ++boxes_;
+      if (o.counterexample) {
+        finish([&] {
+          counterexample_ = o.counterexample;
+          outputs_ = o.outputs;
+        });
+        return;
+      }
+      if (o.safe) {
+        box.reset();
+        continue;
+      }
+      if (o.split < 0) {
+        narrow_ = true;
+        box.reset();
+        continue;
+      }
+      Box other = *box;
+      const double mid = 0.5 * (box->lo(o.split) + box->hi(o.split));
+      box->hi(o.split) = mid;
+      other.lo(o.split) = mid;
+      {
+        std::lock_guard lock(mutex_);
+        pending_.push_back(std::move(other));
+      }
+      ready_.notify_one();
+    }
+  }
+
+  template <typename F>
+  void finish(F&& record) {
+    std::lock_guard lock(mutex_);
+    if (!stop_) {
+      record();
+    }
+    stop_ = true;
+    ready_.notify_all();
+  }
+
+  // The threads that take part: every waiting thread counts itself idle, so the search is over
+  // when all are idle and nothing is pending.
+  unsigned active_threads() const {
+    const unsigned t =
+        options_.threads != 0 ? options_.threads : std::thread::hardware_concurrency();
+    return std::max(1U, t);
+  }
+
+  // The plain evaluator at x (double, clamped into the box): unsafe or not.
+  bool try_point(const Eigen::VectorXd& x, const Box& box, Outcome& o) const {
+    Eigen::VectorXf xf = x.cast<float>();
+    for (Eigen::Index i = 0; i < xf.size(); ++i) {
+      // Rounding to float may leave the box; step back inside.
+      while (static_cast<double>(xf(i)) < box.lo(i)) {
+        xf(i) = std::nextafter(xf(i), std::numeric_limits<float>::infinity());
+      }
+      while (static_cast<double>(xf(i)) > box.hi(i)) {
+        xf(i) = std::nextafter(xf(i), -std::numeric_limits<float>::infinity());
+      }
+    }
+    if (!in_region(property_, xf.cast<double>())) {
+      return false;
+    }
+    const Eigen::VectorXf y = model_.forward_normalized(xf);
+    if (unsafe_term(property_, y.cast<double>()) < 0) {
+      return false;
+    }
+    o.counterexample = xf;
+    o.outputs = y;
+    return true;
+  }
+
+  Outcome bound(const Box& box) const {
+    Outcome o;
+    const SymbolicOutputs s = bounds_.propagate(box);
+    std::vector<Eigen::VectorXd> candidates{0.5 * (box.lo + box.hi)};
+    double best_gap = -std::numeric_limits<double>::infinity();
+    Eigen::RowVectorXd best_row;
+    for (const Conjunction& term : property_.unsafe) {
+      bool refuted = false;
+      double term_gap = -std::numeric_limits<double>::infinity();
+      Eigen::RowVectorXd term_row;
+      Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(box.lo.size() + 1);
+      for (const LinearConstraint& c : term) {
+        const Eigen::RowVectorXd row = NetworkBounds::lower_of(s, c.coefficients);
+        // How far the least value of c . y stays above the bound: > 0 refutes the constraint.
+        const double gap = minimum(row, box) - NetworkBounds::margin(s, c.coefficients) - c.bound;
+        if (gap > 0.0) {
+          refuted = true;
+          break;
+        }
+        sum += row;
+        if (gap > term_gap) {
+          term_gap = gap;
+          term_row = row;
+        }
+      }
+      if (refuted) {
+        continue;
+      }
+      candidates.push_back(minimizing_corner(sum, box));
+      if (term_gap > best_gap) {
+        best_gap = term_gap;
+        best_row = term_row;
+      }
+    }
+    if (best_row.size() == 0) {
+      o.safe = true;
+      return o;
+    }
+    for (const Eigen::VectorXd& x : candidates) {
+      if (try_point(x, box, o)) {
+        return o;
+      }
+    }
+    const std::size_t region = region_of(box);
+    double best = -1.0;
+    for (Eigen::Index i = 0; i < box.lo.size(); ++i) {
+      const double width = box.hi(i) - box.lo(i);
+      if (width <= narrowest(box.lo(i), box.hi(i), widths_[region](i))) {
+        continue;
+      }
+      // An unrefuted constraint in a box whose bounds are tight everywhere else still narrows
+      // when split along an input it ignores; the width term keeps every input in play.
+      const double score = (std::abs(best_row(i)) + 1e-9) * width;
+      if (score > best) {
+        best = score;
+        o.split = i;
+      }
+    }
+    return o;
+  }
+
+  std::size_t region_of(const Box& box) const {
+    for (std::size_t r = 0; r < property_.regions.size(); ++r) {
+      const Box& b = property_.regions[r];
+      if ((box.lo.array() >= b.lo.array()).all() && (box.hi.array() <= b.hi.array()).all()) {
+        return r;
+      }
+    }
+    return 0;
+  }
+
+  const FloatMlp& model_;
+  const Property& property_;
+  const NetworkBounds bounds_;
+  const VerifyOptions options_;
+  std::optional<Clock::time_point> deadline_;
+  std::vector<Eigen::VectorXd> widths_;
+
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::vector<Box> pending_;
+  unsigned idle_ = 0;
+  std::atomic<bool> stop_{false};
+  bool timed_out_ = false;
+  std::atomic<bool> narrow_{false};
+  std::optional<Eigen::VectorXf> counterexample_;
+  Eigen::VectorXf outputs_;
+  std::atomic<std::size_t> boxes_{0};
+};
+
+}  // namespace
+
+const char* to_string(Verdict v) {
+  switch (v) {
+    case Verdict::kHolds:
+      return "holds";
+    case Verdict::kViolated:
+      return "violated";
+    case Verdict::kUnknown:
+      break;
+  }
+  return "unknown";
+}
+
+VerifyResult verify_float(const FloatMlp& model, const Property& property,
+                          const VerifyOptions& options) {
+  if (property.inputs != model.input_dim() || property.outputs != model.output_dim()) {
+    throw std::invalid_argument(property.source + " speaks of " + std::to_string(property.inputs) +
+                                " inputs and " + std::to_string(property.outputs) +
+                                " outputs; the network has " + std::to_string(model.input_dim()) +
+                                " and " + std::to_string(model.output_dim()));
+  }
+  return Search(model, property, options).run();
+}
+
+}  // namespace acas::offline::verify

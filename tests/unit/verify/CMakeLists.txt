@@ -1,0 +1,9 @@
+# Formal verification: the VNN-LIB reader, the soundness of the bounds, and the verifier's
+# answers against exhaustive checks and the ACAS Xu properties (offline/verify).
+acas_add_test(offline_verify_test
+  SOURCES vnnlib_test.cc network_bounds_test.cc float_verifier_test.cc
+  LIBS acas_verify acas_nnet acas_model
+  LABELS offline verify)
+target_compile_definitions(offline_verify_test PRIVATE
+  ACAS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+  ACAS_PROPERTIES_DIR="${PROJECT_SOURCE_DIR}/data/properties")
