@@ -162,15 +162,15 @@ struct Trainer::Impl {
     }
   }
 
-  void start_episode(Env& env, std::uint64_t id) {
-    env.encounter = encounter_source.draw(config.seed ^ kEncounterStream, id);
+  void start_episode(Env& env) {
+    env.encounter = encounter_source.draw_playable(config.seed ^ kEncounterStream, next_encounter);
     env.run = std::make_unique<EncounterRun>(env.encounter, config.dynamics);
     env.run->observe(env.obs);
   }
 
   void start_all() {
     for (auto& env : envs) {
-      start_episode(*env, next_encounter++);
+      start_episode(*env);
     }
   }
 
@@ -226,7 +226,7 @@ struct Trainer::Impl {
         recent.push(static_cast<std::uint8_t>((s.nmac ? 1 : 0) | (s.alerted ? 2 : 0) |
                                               (s.reversed ? 4 : 0)));
         ++episodes;
-        start_episode(env, next_encounter++);
+        start_episode(env);
       } else {
         env.obs = next[e];
       }

@@ -1,6 +1,10 @@
 #include "offline/rl/training_encounters.h"
 
+#include <stdexcept>
+#include <string>
+
 #include "offline/common/counter_rng.h"
+#include "offline/sim/closed_loop.h"
 #include "offline/sim/uniform_generator.h"
 
 namespace acas::offline {
@@ -31,6 +35,19 @@ Encounter TrainingEncounters::draw(std::uint64_t seed, std::uint64_t id) const {
   // construction; the model's own, about 0.3 %, come on top). Training flies the draws as they
   // come: the likelihood weights only matter to metrics.
   return llcem_->draw(seed, id, 1.0 - config_.source.nmac_rate).encounter;
+}
+
+Encounter TrainingEncounters::draw_playable(std::uint64_t seed, std::uint64_t& id) const {
+  constexpr int kMaxOverAtStart = 1000;
+  for (int attempt = 0; attempt < kMaxOverAtStart; ++attempt) {
+    Encounter e = draw(seed, id++);
+    if (!EncounterRun(e, config_.dynamics).done()) {
+      return e;
+    }
+  }
+  throw std::runtime_error("training: " + std::to_string(kMaxOverAtStart) +
+                           " encounters in a row were over before their first decision (an NMAC "
+                           "at the start, or no duration); check the training config's encounters");
 }
 
 }  // namespace acas::offline

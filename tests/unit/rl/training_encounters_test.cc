@@ -7,6 +7,7 @@
 #include <cstddef>
 
 #include "offline/rl/train_config.h"
+#include "offline/sim/closed_loop.h"
 
 namespace acas::offline {
 namespace {
@@ -60,6 +61,26 @@ TEST(TrainingEncounters, TheConfigReadsAndWritesTheSource) {
   EXPECT_EQ(train_config_from_json(to_json(c), "again").source.nmac_rate, 0.2);
   EXPECT_THROW(train_config_from_json({{"encounter_source", {{"nmac_rate", 0.99}}}}, "t.json"),
                std::runtime_error);
+}
+
+// At a training NMAC rate of 0.95, seed 3, draw 9523 is the first that starts inside an NMAC:
+// nothing to decide. The trainer takes its episodes from draw_playable, which passes over it
+// (stepping such a run threw, and failed study runs at high training NMAC rates).
+TEST(TrainingEncounters, PlayableDrawsPassOverEncountersThatStartInsideAnNmac) {
+  TrainConfig c;
+  c.source.kind = EncounterSourceKind::kLlcem;
+  c.source.nmac_rate = 0.95;
+  const TrainingEncounters source(c);
+  ASSERT_TRUE(EncounterRun(source.draw(3, 9523), c.dynamics).done());
+  ASSERT_TRUE(EncounterRun(source.draw(3, 9523), c.dynamics).state().nmac);
+  std::uint64_t id = 9522;
+  const Encounter before = source.draw_playable(3, id);
+  EXPECT_EQ(id, 9523u);  // 9522 was playable
+  EXPECT_EQ(before.intruder.north_ft, source.draw(3, 9522).intruder.north_ft);
+  const Encounter after = source.draw_playable(3, id);
+  EXPECT_EQ(id, 9525u);  // 9523 passed over, 9524 taken
+  EXPECT_EQ(after.intruder.north_ft, source.draw(3, 9524).intruder.north_ft);
+  EXPECT_FALSE(EncounterRun(after, c.dynamics).done());
 }
 
 }  // namespace
