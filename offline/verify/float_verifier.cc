@@ -31,6 +31,7 @@ struct Outcome {
   bool safe = false;
   std::optional<Eigen::VectorXf> counterexample;
   Eigen::VectorXf outputs;
+  bool slope_toward_upper = false;  // the bound decreases toward the split input's upper end
   Eigen::Index split = -1;  // the input to bisect; -1 with neither safe nor a counterexample:
                             // too narrow
 };
@@ -39,6 +40,17 @@ class Search {
  public:
   Search(const FloatMlp& model, const Property& property, const VerifyOptions& options)
       : model_(model), property_(property), bounds_(model), options_(options) {
+    std::size_t rows = 0;
+    for (const Conjunction& term : property.unsafe) {
+      rows += term.size();
+    }
+    constraints_.resize(static_cast<Eigen::Index>(rows), property.outputs);
+    Eigen::Index row = 0;
+    for (const Conjunction& term : property.unsafe) {
+      for (const LinearConstraint& c : term) {
+        constraints_.row(row++) = c.coefficients.transpose();
+      }
+    }
     for (const Box& b : property.regions) {
       pending_.push_back(b);
       widths_.push_back(b.hi - b.lo);
@@ -125,10 +137,13 @@ class Search {
         box.reset();
         continue;
       }
+      // Depth first into the half where the live constraint's bound dips lower, where a
+      // counterexample is likelier; the other half waits in the pool.
       Box other = *box;
       const double mid = 0.5 * (box->lo(o.split) + box->hi(o.split));
-      box->hi(o.split) = mid;
-      other.lo(o.split) = mid;
+      const bool upper_first = o.slope_toward_upper;
+      (upper_first ? box->lo : box->hi)(o.split) = mid;
+      (upper_first ? other.hi : other.lo)(o.split) = mid;
       {
         std::lock_guard lock(mutex_);
         pending_.push_back(std::move(other));
@@ -181,27 +196,28 @@ class Search {
 
   Outcome bound(const Box& box) const {
     Outcome o;
-    const SymbolicOutputs s = bounds_.propagate(box);
+    const LinearLowerBounds lower = bounds_.lower_bounds(bounds_.relax(box), box, constraints_);
     std::vector<Eigen::VectorXd> candidates{0.5 * (box.lo + box.hi)};
     double best_gap = -std::numeric_limits<double>::infinity();
     Eigen::RowVectorXd best_row;
+    Eigen::Index row = 0;
     for (const Conjunction& term : property_.unsafe) {
       bool refuted = false;
       double term_gap = -std::numeric_limits<double>::infinity();
       Eigen::RowVectorXd term_row;
       Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(box.lo.size() + 1);
       for (const LinearConstraint& c : term) {
-        const Eigen::RowVectorXd row = NetworkBounds::lower_of(s, c.coefficients);
+        const Eigen::RowVectorXd f = lower.functions.row(row);
         // How far the least value of c . y stays above the bound: > 0 refutes the constraint.
-        const double gap = minimum(row, box) - NetworkBounds::margin(s, c.coefficients) - c.bound;
+        const double gap = minimum(f, box) - lower.margin(row) - c.bound;
+        ++row;
         if (gap > 0.0) {
           refuted = true;
-          break;
         }
-        sum += row;
+        sum += f;
         if (gap > term_gap) {
           term_gap = gap;
-          term_row = row;
+          term_row = f;
         }
       }
       if (refuted) {
@@ -235,6 +251,7 @@ class Search {
       if (score > best) {
         best = score;
         o.split = i;
+        o.slope_toward_upper = best_row(i) < 0.0;
       }
     }
     return o;
@@ -253,6 +270,7 @@ class Search {
   const FloatMlp& model_;
   const Property& property_;
   const NetworkBounds bounds_;
+  Eigen::MatrixXd constraints_;  // every constraint of every conjunction, one per row
   const VerifyOptions options_;
   std::optional<Clock::time_point> deadline_;
   std::vector<Eigen::VectorXd> widths_;
@@ -291,7 +309,12 @@ VerifyResult verify_float(const FloatMlp& model, const Property& property,
                                 " outputs; the network has " + std::to_string(model.input_dim()) +
                                 " and " + std::to_string(model.output_dim()));
   }
-  return Search(model, property, options).run();
+  // The search's own threads share the cores; Eigen's products stay on the calling thread.
+  const int eigen_threads = Eigen::nbThreads();
+  Eigen::setNbThreads(1);
+  VerifyResult result = Search(model, property, options).run();
+  Eigen::setNbThreads(eigen_threads);
+  return result;
 }
 
 }  // namespace acas::offline::verify

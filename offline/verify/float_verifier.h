@@ -1,5 +1,5 @@
 // A sound and complete verifier of a property (property.h) for a float ReLU network:
-// branch and bound over input splits with the symbolic bounds of network_bounds.h.
+// branch and bound over input splits with the back-substituted linear bounds of network_bounds.h.
 //
 // Per box: if every unsafe conjunction has a constraint that the bounds (less their margin)
 // show unmet anywhere in the box, the box is safe. Otherwise the box's centre and the corners

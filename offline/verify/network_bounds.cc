@@ -2,46 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace acas::offline::verify {
 namespace {
 
 // gamma_n = n u / (1 - n u), Higham's bound of the relative error of an n-term sum of products
-// in floating point with unit roundoff u, for every order of summation. u is 8 double
-// roundoffs: the bounds' sums, the relaxation slopes and the concretisation each round once
-// more than a plain evaluation does (offline/verify/README.md, "Soundness").
+// in floating point with unit roundoff u, for every order of summation. u is 8 double roundoffs:
+// a substitution's products, its relaxation slopes and the concretisation each round once more
+// than a plain evaluation does (offline/verify/README.md, "Soundness").
 double gamma(Eigen::Index n) {
   const double nu = static_cast<double>(n) * std::ldexp(1.0, -50);
   return nu / (1.0 - nu);
-}
-
-void relax(Eigen::Ref<Eigen::RowVectorXd> lower, Eigen::Ref<Eigen::RowVectorXd> upper,
-           const Box& box, double& post_hi) {
-  const Eigen::Index d = lower.size() - 1;
-  const double l_min = minimum(lower, box);
-  const double l_max = maximum(lower, box);
-  const double u_min = minimum(upper, box);
-  const double u_max = maximum(upper, box);
-  if (u_max <= 0.0) {
-    lower.setZero();
-    upper.setZero();
-    post_hi = 0.0;
-    return;
-  }
-  post_hi = u_max;
-  if (u_min < 0.0) {
-    // The chord of ReLU over [u_min, u_max] lies above it.
-    const double s = u_max / (u_max - u_min);
-    upper *= s;
-    upper(d) -= s * u_min;
-  }
-  if (l_max <= 0.0) {
-    lower.setZero();
-  } else if (l_min < 0.0) {
-    // Any slope in [0, 1] through the origin lies below ReLU.
-    lower *= l_max / (l_max - l_min);
-  }
 }
 
 }  // namespace
@@ -77,62 +48,85 @@ NetworkBounds::NetworkBounds(const FloatMlp& model)
     : inputs_(model.input_dim()), outputs_(model.output_dim()) {
   for (const DenseLayer& dense : model.layers()) {
     const Eigen::MatrixXd w = dense.weights.cast<double>();
-    layers_.push_back({w.cwiseMax(0.0), w.cwiseMin(0.0), w.cwiseAbs(), dense.bias.cast<double>()});
+    layers_.push_back({w, w.cwiseAbs(), dense.bias.cast<double>()});
+    widest_ = std::max(widest_, w.cols());
   }
 }
 
-SymbolicOutputs NetworkBounds::propagate(const Box& box) const {
-  const Eigen::Index d = inputs_;
-  LinearFunctions lower = LinearFunctions::Zero(d, d + 1);
-  lower.leftCols(d).setIdentity();
-  LinearFunctions upper = lower;
-  // |h| of the previous layer's values, and how far rounding may have carried them off.
-  Eigen::VectorXd magnitude = box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs());
-  Eigen::VectorXd error = Eigen::VectorXd::Zero(d);
-  for (std::size_t l = 0; l < layers_.size(); ++l) {
-    const Layer& layer = layers_[l];
-    // Coefficient-wise products: the operands are a few columns wide, and the verifier's own
-    // threads already share the cores (Eigen's blocked product would bring OpenMP in).
-    LinearFunctions next_lower =
-        layer.positive.lazyProduct(lower) + layer.negative.lazyProduct(upper);
-    LinearFunctions next_upper =
-        layer.positive.lazyProduct(upper) + layer.negative.lazyProduct(lower);
-    next_lower.col(d) += layer.bias;
-    next_upper.col(d) += layer.bias;
-    error = layer.magnitude * error + gamma(layer.magnitude.cols() + 1) *
-                                          (layer.magnitude * magnitude + layer.bias.cwiseAbs());
-    const bool hidden = l + 1 < layers_.size();
-    magnitude.resize(next_lower.rows());
-    for (Eigen::Index k = 0; k < next_lower.rows(); ++k) {
-      if (hidden) {
-        double post_hi = 0.0;
-        relax(next_lower.row(k), next_upper.row(k), box, post_hi);
-        magnitude(k) = post_hi + error(k);
+LinearLowerBounds NetworkBounds::substitute(Eigen::MatrixXd a, std::size_t k, bool lower,
+                                            const Relaxation& relaxation, const Box& box) const {
+  const Eigen::Index rows = a.rows();
+  Eigen::VectorXd constant = Eigen::VectorXd::Zero(rows);
+  // The magnitudes of every product formed on the way, for the rounding margin.
+  Eigen::MatrixXd magnitude = a.cwiseAbs();
+  Eigen::VectorXd constant_magnitude = Eigen::VectorXd::Zero(rows);
+  for (std::size_t j = k + 1; j-- > 0;) {
+    const Layer& layer = layers_[j];
+    constant.noalias() += a * layer.bias;
+    constant_magnitude.noalias() += magnitude * layer.bias.cwiseAbs();
+    a = a * layer.weights;
+    magnitude = magnitude * layer.magnitude;
+    if (j == 0) {
+      break;
+    }
+    // a now acts on h_{j-1} = ReLU(z_{j-1}): each coefficient takes the side of the relaxation
+    // that bounds its term the right way.
+    const Eigen::VectorXd& low = relaxation.lower_slope[j - 1];
+    const Eigen::VectorXd& up = relaxation.upper_slope[j - 1];
+    const Eigen::VectorXd& intercept = relaxation.upper_intercept[j - 1];
+    const Eigen::MatrixXd positive = a.cwiseMax(0.0);
+    const Eigen::MatrixXd negative = a.cwiseMin(0.0);
+    const Eigen::MatrixXd& to_upper = lower ? negative : positive;
+    const Eigen::MatrixXd& to_lower = lower ? positive : negative;
+    constant.noalias() += to_upper * intercept;
+    constant_magnitude.noalias() += magnitude * intercept.cwiseAbs();
+    a = to_lower * low.asDiagonal();
+    a.noalias() += to_upper * up.asDiagonal();
+    magnitude = magnitude * low.cwiseMax(up).asDiagonal();
+  }
+  LinearLowerBounds out;
+  out.functions.resize(rows, inputs_ + 1);
+  out.functions.leftCols(inputs_) = a;
+  out.functions.col(inputs_) = constant;
+  const Eigen::VectorXd x_magnitude = box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs());
+  out.margin = gamma(widest_ + 2) * static_cast<double>(k + 2) *
+               (magnitude * x_magnitude + constant_magnitude + constant.cwiseAbs());
+  return out;
+}
+
+Relaxation NetworkBounds::relax(const Box& box) const {
+  Relaxation r;
+  for (std::size_t k = 0; k + 1 < layers_.size(); ++k) {
+    const Eigen::Index n = layers_[k].weights.rows();
+    const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(n, n);
+    const LinearLowerBounds below = substitute(identity, k, true, r, box);
+    const LinearLowerBounds above = substitute(identity, k, false, r, box);
+    Eigen::VectorXd low(n), up(n), intercept(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double l = minimum(below.functions.row(i), box) - below.margin(i);
+      const double u = maximum(above.functions.row(i), box) + above.margin(i);
+      if (u <= 0.0) {
+        low(i) = up(i) = intercept(i) = 0.0;
+      } else if (l >= 0.0) {
+        low(i) = up(i) = 1.0;
+        intercept(i) = 0.0;
       } else {
-        magnitude(k) = std::max(std::abs(minimum(next_lower.row(k), box)),
-                                std::abs(maximum(next_upper.row(k), box)));
+        up(i) = u / (u - l);
+        intercept(i) = -up(i) * l;
+        // Any slope in [0, 1] bounds ReLU from below; the one of smaller area.
+        low(i) = u > -l ? 1.0 : 0.0;
       }
     }
-    lower = std::move(next_lower);
-    upper = std::move(next_upper);
+    r.lower_slope.push_back(std::move(low));
+    r.upper_slope.push_back(std::move(up));
+    r.upper_intercept.push_back(std::move(intercept));
   }
-  return {std::move(lower), std::move(upper), std::move(error)};
+  return r;
 }
 
-Eigen::RowVectorXd NetworkBounds::lower_of(const SymbolicOutputs& s, const Eigen::VectorXd& c) {
-  Eigen::RowVectorXd f = Eigen::RowVectorXd::Zero(s.lower.cols());
-  for (Eigen::Index j = 0; j < c.size(); ++j) {
-    if (c(j) > 0.0) {
-      f += c(j) * s.lower.row(j);
-    } else if (c(j) < 0.0) {
-      f += c(j) * s.upper.row(j);
-    }
-  }
-  return f;
-}
-
-double NetworkBounds::margin(const SymbolicOutputs& s, const Eigen::VectorXd& c) {
-  return c.cwiseAbs().dot(s.error);
+LinearLowerBounds NetworkBounds::lower_bounds(const Relaxation& relaxation, const Box& box,
+                                              const Eigen::MatrixXd& c) const {
+  return substitute(c, layers_.size() - 1, true, relaxation, box);
 }
 
 }  // namespace acas::offline::verify

@@ -1,11 +1,14 @@
-// Symbolic linear bounds of a ReLU network over a box of inputs (the symbolic interval
-// propagation of ReluVal and Neurify): every neuron carries a lower and an upper linear function
-// of the inputs, valid over the whole box; an unstable ReLU is relaxed by the line through its
-// concrete range's ends (upper) and the same slope through the origin (lower).
+// Linear bounds of a ReLU network over a box of inputs by back-substitution (DeepPoly, CROWN):
+// each hidden layer's pre-activations are bounded by substituting their linear form back
+// through the relaxations of the layers below to the inputs, layer by layer; an unstable ReLU
+// (range [l, u] across 0) is relaxed by its chord u (z - l) / (u - l) above and by z or 0 below,
+// whichever keeps the smaller area. A constraint c . y is then bounded by substituting c itself
+// back, with each relaxation taken on the side its coefficient's sign calls for, so that the
+// outputs' correlations are kept.
 //
-// The arithmetic is double on the network's float32 weights (exact in double); `margin()` bounds
-// its rounding, so that a bound less its margin is sound for the exact network
-// (offline/verify/README.md, "Soundness").
+// The arithmetic is double on the network's float32 weights (exact in double); every bound comes
+// with a margin that covers its rounding, so that a bound less its margin is sound for the exact
+// network (offline/verify/README.md, "Soundness").
 #pragma once
 
 #include <Eigen/Core>
@@ -19,10 +22,16 @@ namespace acas::offline::verify {
 // One linear function of the inputs per row: row . [x; 1].
 using LinearFunctions = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-struct SymbolicOutputs {
-  LinearFunctions lower, upper;  // outputs x (inputs + 1)
-  // Per output, a bound of the rounding error of the bounds' double arithmetic.
-  Eigen::VectorXd error;
+// The relaxation of every hidden ReLU over one box: lower slope a (h >= a z), upper slope s and
+// intercept t (h <= s z + t).
+struct Relaxation {
+  std::vector<Eigen::VectorXd> lower_slope, upper_slope, upper_intercept;
+};
+
+// c_r . y >= functions.row(r) . [x; 1] - margin(r) at every input of the box.
+struct LinearLowerBounds {
+  LinearFunctions functions;
+  Eigen::VectorXd margin;
 };
 
 class NetworkBounds {
@@ -33,21 +42,25 @@ class NetworkBounds {
   Eigen::Index inputs() const { return inputs_; }
   Eigen::Index outputs() const { return outputs_; }
 
-  SymbolicOutputs propagate(const Box& box) const;
-
-  // A linear function of the inputs that is <= c . y over the box, in exact arithmetic.
-  static Eigen::RowVectorXd lower_of(const SymbolicOutputs& s, const Eigen::VectorXd& c);
-  // How far rounding may have carried the least value of c . y's lower bound above the exact.
-  static double margin(const SymbolicOutputs& s, const Eigen::VectorXd& c);
+  Relaxation relax(const Box& box) const;
+  // One row of c per constraint, over the outputs.
+  LinearLowerBounds lower_bounds(const Relaxation& relaxation, const Box& box,
+                                 const Eigen::MatrixXd& c) const;
 
  private:
   struct Layer {
-    Eigen::MatrixXd positive, negative, magnitude;
+    Eigen::MatrixXd weights, magnitude;
     Eigen::VectorXd bias;
   };
+  // Rows of `a`, linear forms of layer k's pre-activations, as linear functions of the inputs
+  // that bound them from below (or above), with their rounding margins.
+  LinearLowerBounds substitute(Eigen::MatrixXd a, std::size_t k, bool lower,
+                               const Relaxation& relaxation, const Box& box) const;
+
   std::vector<Layer> layers_;
   Eigen::Index inputs_ = 0;
   Eigen::Index outputs_ = 0;
+  Eigen::Index widest_ = 0;
 };
 
 // min and max over the box of f . [x; 1], and a corner where the minimum is reached.

@@ -63,3 +63,12 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
       ${PROJECT_SOURCE_DIR}/models/reference.fmlp)
   set_tests_properties(export_recipe_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
 endif()
+# Formal verification: the repository's ACAS Xu networks with the properties decided within a
+# minute, and a violated one with its counterexample (offline/verify).
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME verify_acasxu_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verify_acasxu_test.sh $<TARGET_FILE:acas>
+      ${PROJECT_SOURCE_DIR})
+  set_tests_properties(verify_acasxu_test PROPERTIES LABELS "integration;offline;verify"
+    TIMEOUT 1200)
+endif()
