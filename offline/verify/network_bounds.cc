@@ -27,12 +27,7 @@ double minimum(const Eigen::RowVectorXd& f, const Box& box) {
 }
 
 double maximum(const Eigen::RowVectorXd& f, const Box& box) {
-  const Eigen::Index d = f.size() - 1;
-  double sum = f(d);
-  for (Eigen::Index i = 0; i < d; ++i) {
-    sum += f(i) * (f(i) > 0.0 ? box.hi(i) : box.lo(i));
-  }
-  return sum;
+  return -minimum(-f, box);
 }
 
 Eigen::VectorXd minimizing_corner(const Eigen::RowVectorXd& f, const Box& box) {

@@ -169,9 +169,10 @@ class Builder {
       }
       const Node& f = n.children[1];
       if (kind_of(f) == Kind::kInput) {
-        boxes = intersect(boxes, input_formula(f), f.line);
+        boxes = cross(boxes, input_formula(f), intersection, f.line, "input boxes");
       } else {
-        unsafe = conjoin(unsafe, output_formula(f), f.line);
+        unsafe = cross(unsafe, output_formula(f), both, f.line,
+                       "conjunctions in the unsafe set's disjunctive normal form");
         any_output = true;
       }
     }
@@ -339,37 +340,69 @@ class Builder {
     return f.list && !f.children.empty() && !f.children[0].list && f.children[0].atom == name;
   }
 
-  std::vector<PartialBox> intersect(const std::vector<PartialBox>& a,
-                                    const std::vector<PartialBox>& b, int line) const {
-    std::vector<PartialBox> out;
-    for (const PartialBox& p : a) {
-      for (const PartialBox& q : b) {
-        out.push_back({p.lo.cwiseMax(q.lo), p.hi.cwiseMin(q.hi)});
+  // Every combination of one part of `a` with one part of `b`: the `and` of two disjunctions.
+  template <typename T, typename Combine>
+  std::vector<T> cross(const std::vector<T>& a, const std::vector<T>& b, Combine combine, int line,
+                       const char* parts) const {
+    std::vector<T> out;
+    for (const T& p : a) {
+      for (const T& q : b) {
+        out.push_back(combine(p, q));
         if (out.size() > kMaxTerms) {
-          reader_.fail(line, "more than " + std::to_string(kMaxTerms) + " input boxes");
+          reader_.fail(line, "more than " + std::to_string(kMaxTerms) + " " + parts);
         }
       }
     }
     return out;
   }
 
-  std::vector<PartialBox> input_formula(const Node& f) const {
-    if (connective(f, "and") || connective(f, "or")) {
-      const bool conjunction = connective(f, "and");
-      std::vector<PartialBox> out;
-      if (conjunction) {
-        out.push_back(full_box());
-      }
-      for (std::size_t i = 1; i < f.children.size(); ++i) {
-        std::vector<PartialBox> part = input_formula(f.children[i]);
-        if (conjunction) {
-          out = intersect(out, part, f.line);
-        } else {
-          out.insert(out.end(), part.begin(), part.end());
-        }
-      }
-      return out;
+  // A formula as a disjunction of parts (input boxes, or conjunctions of output constraints):
+  // `or` concatenates its operands' parts, `and` crosses them, starting from `unit`.
+  template <typename T, typename Leaf, typename Combine>
+  std::vector<T> normal_form(const Node& f, const T& unit, Leaf leaf, Combine combine,
+                             const char* parts) const {
+    if (!connective(f, "and") && !connective(f, "or")) {
+      return leaf(f);
     }
+    const bool conjunction = connective(f, "and");
+    std::vector<T> out;
+    if (conjunction) {
+      out.push_back(unit);
+    }
+    for (std::size_t i = 1; i < f.children.size(); ++i) {
+      std::vector<T> part = normal_form(f.children[i], unit, leaf, combine, parts);
+      if (conjunction) {
+        out = cross(out, part, combine, f.line, parts);
+      } else {
+        out.insert(out.end(), part.begin(), part.end());
+      }
+    }
+    return out;
+  }
+
+  static PartialBox intersection(const PartialBox& p, const PartialBox& q) {
+    return {p.lo.cwiseMax(q.lo), p.hi.cwiseMin(q.hi)};
+  }
+
+  static Conjunction both(const Conjunction& p, const Conjunction& q) {
+    Conjunction c = p;
+    c.insert(c.end(), q.begin(), q.end());
+    return c;
+  }
+
+  std::vector<PartialBox> input_formula(const Node& f) const {
+    return normal_form(
+        f, full_box(), [this](const Node& a) { return input_bound(a); }, intersection,
+        "input boxes");
+  }
+
+  std::vector<Conjunction> output_formula(const Node& f) const {
+    return normal_form(
+        f, Conjunction{}, [this](const Node& a) { return output_constraint(a); }, both,
+        "conjunctions in the unsafe set's disjunctive normal form");
+  }
+
+  std::vector<PartialBox> input_bound(const Node& f) const {
     bool strict = false;
     const Linear l = atom(f, strict);
     if (strict) {
@@ -385,46 +418,12 @@ class Builder {
       reader_.fail(f.line, "an input constraint that is not a bound of one X_i");
     }
     const auto [i, a] = nonzero.front();
-    const double limit = -l.constant / a;
     PartialBox box = full_box();
-    (a > 0 ? box.hi : box.lo)(i) = limit;
+    (a > 0 ? box.hi : box.lo)(i) = -l.constant / a;
     return {box};
   }
 
-  std::vector<Conjunction> conjoin(const std::vector<Conjunction>& a,
-                                   const std::vector<Conjunction>& b, int line) const {
-    std::vector<Conjunction> out;
-    for (const Conjunction& p : a) {
-      for (const Conjunction& q : b) {
-        Conjunction c = p;
-        c.insert(c.end(), q.begin(), q.end());
-        out.push_back(std::move(c));
-        if (out.size() > kMaxTerms) {
-          reader_.fail(line, "more than " + std::to_string(kMaxTerms) +
-                                 " conjunctions in the unsafe set's disjunctive normal form");
-        }
-      }
-    }
-    return out;
-  }
-
-  std::vector<Conjunction> output_formula(const Node& f) const {
-    if (connective(f, "and") || connective(f, "or")) {
-      const bool conjunction = connective(f, "and");
-      std::vector<Conjunction> out;
-      if (conjunction) {
-        out.emplace_back();
-      }
-      for (std::size_t i = 1; i < f.children.size(); ++i) {
-        std::vector<Conjunction> part = output_formula(f.children[i]);
-        if (conjunction) {
-          out = conjoin(out, part, f.line);
-        } else {
-          out.insert(out.end(), part.begin(), part.end());
-        }
-      }
-      return out;
-    }
+  std::vector<Conjunction> output_constraint(const Node& f) const {
     LinearConstraint c;
     const Linear l = atom(f, c.strict);
     c.coefficients = Eigen::VectorXd::Zero(outputs_);
