@@ -64,11 +64,14 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(export_recipe_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
 endif()
 # Formal verification: the repository's ACAS Xu networks with the properties decided within a
-# minute, and a violated one with its counterexample (offline/verify).
+# minute, and a violated one with its counterexample (offline/verify). Label proof: each instance
+# runs under VNN-COMP's 116 s timeout, which the asan preset's -O1 build with Eigen's assertions
+# cannot keep, so that preset leaves it out (its unit tests, offline_verify_test, still run
+# there).
 if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME verify_acasxu_test
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verify_acasxu_test.sh $<TARGET_FILE:acas>
       ${PROJECT_SOURCE_DIR})
-  set_tests_properties(verify_acasxu_test PROPERTIES LABELS "integration;offline;verify"
+  set_tests_properties(verify_acasxu_test PROPERTIES LABELS "integration;offline;verify;proof"
     TIMEOUT 1200)
 endif()
