@@ -39,7 +39,12 @@ struct Outcome {
 class Search {
  public:
   Search(const FloatMlp& model, const Property& property, const VerifyOptions& options)
-      : model_(model), property_(property), bounds_(model), options_(options) {
+      : model_(model),
+        property_(property),
+        bounds_(model),
+        options_(options),
+        threads_(std::max(
+            1U, options.threads != 0 ? options.threads : std::thread::hardware_concurrency())) {
     std::size_t rows = 0;
     for (const Conjunction& term : property.unsafe) {
       rows += term.size();
@@ -63,11 +68,8 @@ class Search {
 
   VerifyResult run() {
     const auto start = Clock::now();
-    unsigned threads =
-        options_.threads != 0 ? options_.threads : std::thread::hardware_concurrency();
-    threads = std::max(1U, threads);
     std::vector<std::thread> workers;
-    for (unsigned t = 1; t < threads; ++t) {
+    for (unsigned t = 1; t < threads_; ++t) {
       workers.emplace_back([this] { work(); });
     }
     work();
@@ -102,7 +104,9 @@ class Search {
       if (!box) {
         std::unique_lock lock(mutex_);
         ++idle_;
-        ready_.wait(lock, [&] { return stop_ || !pending_.empty() || idle_ == active_threads(); });
+        // Every waiting thread counts itself idle: the search is over when all are and nothing
+        // is pending.
+        ready_.wait(lock, [&] { return stop_ || !pending_.empty() || idle_ == threads_; });
         if (stop_ || pending_.empty()) {
           stop_ = true;
           ready_.notify_all();
@@ -160,14 +164,6 @@ class Search {
     }
     stop_ = true;
     ready_.notify_all();
-  }
-
-  // The threads that take part: every waiting thread counts itself idle, so the search is over
-  // when all are idle and nothing is pending.
-  unsigned active_threads() const {
-    const unsigned t =
-        options_.threads != 0 ? options_.threads : std::thread::hardware_concurrency();
-    return std::max(1U, t);
   }
 
   // The plain evaluator at x (double, clamped into the box): unsafe or not.
@@ -272,6 +268,7 @@ class Search {
   const NetworkBounds bounds_;
   Eigen::MatrixXd constraints_;  // every constraint of every conjunction, one per row
   const VerifyOptions options_;
+  const unsigned threads_;
   std::optional<Clock::time_point> deadline_;
   std::vector<Eigen::VectorXd> widths_;
 
