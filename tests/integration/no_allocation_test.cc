@@ -326,6 +326,7 @@ TEST(NoAllocation, FlightLoopCyclesOverTheUnixTransport) {
   ASSERT_TRUE(driver.start(*storage.core, storage.options));
   harness::InputSender sender;
   std::array<can::Frame, harness::kMaxAnswerFrames> answer{};
+  std::uint32_t heartbeats = 0;
   const auto cycle = [&](std::uint32_t k) {
     bool ok = driver.send(sender.ownship(fc::testing::cruising_ownship()));
     for (std::uint8_t id = 0; id < 8; ++id) {
@@ -336,16 +337,17 @@ TEST(NoAllocation, FlightLoopCyclesOverTheUnixTransport) {
       }
     }
     ok = ok && driver.send(sender.sync(k));
-    return ok && driver.receive_answer(answer) == answer.size();
+    return ok && driver.receive_cycle_answer(answer, k, heartbeats) == answer.size();
   };
-  for (std::uint32_t k = 0; k < 3; ++k) {
+  // From cycle 1: a heartbeat before the first SYNC carries cycle 0.
+  for (std::uint32_t k = 1; k <= 3; ++k) {
     ASSERT_TRUE(cycle(k));
   }
   constexpr std::uint32_t kCycles = 3000;
   std::uint32_t answered = 0;
   {
     Trap trap;
-    for (std::uint32_t k = 3; k < kCycles + 3; ++k) {
+    for (std::uint32_t k = 4; k < kCycles + 4; ++k) {
       answered += cycle(k) ? 1U : 0U;
     }
   }
@@ -529,10 +531,11 @@ struct Answer {
   can::StatusReport status;
 };
 
-Answer read_answer(harness::LoopDriver& driver, can::StatusReport previous) {
+Answer read_answer(harness::LoopDriver& driver, can::StatusReport previous, std::uint32_t cycle,
+                   std::uint32_t& heartbeats) {
   std::array<can::Frame, harness::kMaxAnswerFrames> frames{};
   Answer a;
-  const std::size_t n = driver.receive_answer(frames);
+  const std::size_t n = driver.receive_cycle_answer(frames, cycle, heartbeats);
   a.complete = n > 0;
   a.status = previous;
   for (std::size_t i = 0; i < n; ++i) {
@@ -579,10 +582,11 @@ TEST(Soak, ADayOfCyclesWithTrackChurnAndFaults) {
   // Before arming: the corrupt file is refused and reported, every SYNC still answered.
   can::StatusReport status;
   std::uint32_t k = 0;
+  std::uint32_t heartbeats = 0;  // sent on ticks that saw no SYNC: this driver stalled a period
   bool faulted = false;
   for (int i = 0; i < 3; ++i) {
     ASSERT_TRUE(soak.send_sync(driver, ++k));
-    const Answer a = read_answer(driver, status);
+    const Answer a = read_answer(driver, status, k, heartbeats);
     ASSERT_TRUE(a.complete);
     status = a.status;
     faulted = faulted || (status.mode == can::Mode::kFault &&
@@ -593,7 +597,7 @@ TEST(Soak, ADayOfCyclesWithTrackChurnAndFaults) {
   for (int i = 0; i < 50 && status.mode == can::Mode::kFault; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     ASSERT_TRUE(soak.send_sync(driver, ++k));
-    const Answer a = read_answer(driver, status);
+    const Answer a = read_answer(driver, status, k, heartbeats);
     ASSERT_TRUE(a.complete);
     status = a.status;
   }
@@ -621,11 +625,15 @@ TEST(Soak, ADayOfCyclesWithTrackChurnAndFaults) {
         files.write_blob(corrupt);
       } else if (c == cycles / 3 + 50) {
         files.write_blob(other);
+      } else if (c == cycles / 2) {
+        // The bus master goes quiet for over two periods: the unit heartbeats meanwhile, then
+        // answers the next SYNC as before.
+        std::this_thread::sleep_for(std::chrono::milliseconds(450));
       }
       if (!soak.send_cycle(driver, c, missing)) {
         break;
       }
-      const Answer a = read_answer(driver, status);
+      const Answer a = read_answer(driver, status, c, heartbeats);
       if (!a.complete) {
         break;
       }
@@ -657,6 +665,7 @@ TEST(Soak, ADayOfCyclesWithTrackChurnAndFaults) {
   EXPECT_EQ(advised_on_rejected, 0U);
   EXPECT_EQ(wrong_track_count, 0U) << "STATUS track count other than the tracks held";
   EXPECT_EQ(blob_changed, 0U) << "the armed blob changed when its file was replaced";
+  EXPECT_GE(heartbeats, 1U) << "no heartbeat while the driver was quiet for two periods";
   EXPECT_GT(advised, cycles - missing_ownship_cycles - cycles / 100);
   const auto delta = [&](can::FrameCounter f) {
     return static_cast<std::uint32_t>(status.frames[static_cast<std::size_t>(f)] -
@@ -677,11 +686,13 @@ TEST(Soak, ADayOfCyclesWithTrackChurnAndFaults) {
   std::printf(
       "soak: %u cycles answered, %u advisories; injected %u CRC, %u range, %u repeated-counter "
       "faults, %u track drops, %u cycles without ownship, the blob file replaced twice; STATUS "
-      "counted %u / %u / %u / %u; heap calls after arming %ld\n",
+      "counted %u / %u / %u / %u; heap calls after arming %ld; %u heartbeats while the driver "
+      "stalled\n",
       answered, advised, soak.injected_crc, soak.injected_range, soak.injected_repeats,
       soak.expected_drops, missing_ownship_cycles, delta(can::FrameCounter::kRejectedCrc),
       delta(can::FrameCounter::kRejectedRange), delta(can::FrameCounter::kRejectedCounter),
-      static_cast<std::uint32_t>(status.tracks_dropped - before.tracks_dropped), heap_calls);
+      static_cast<std::uint32_t>(status.tracks_dropped - before.tracks_dropped), heap_calls,
+      heartbeats);
 }
 
 }  // namespace

@@ -124,6 +124,7 @@ int run(const Options& o) {
   round_trip_us.reserve(o.cycles);
   can::StatusReport status;
   std::uint32_t advised = 0;
+  std::uint32_t heartbeats = 0;  // queued while this process was descheduled past a period
   for (std::uint32_t k = 1; k <= o.cycles; ++k) {
     bool ok = driver.send(sender.ownship({220.0F, 15.0F, 1.5F}));
     for (std::uint32_t i = 0; i < o.intruders; ++i) {
@@ -134,7 +135,7 @@ int run(const Options& o) {
     }
     const auto sent = std::chrono::steady_clock::now();
     ok = ok && driver.send(sender.sync(k, k == 1));
-    const std::size_t n = ok ? driver.receive_answer(answer) : 0;
+    const std::size_t n = ok ? driver.receive_cycle_answer(answer, k, heartbeats) : 0;
     const auto received = std::chrono::steady_clock::now();
     if (n == 0) {
       std::fprintf(stderr, "fc_cycle_bench: no answer to cycle %u\n", k);
@@ -164,8 +165,9 @@ int run(const Options& o) {
 
   std::printf(
       "fc_cycle_bench: %u sync-mode cycles, %u intruders, network 25 -> 7 x 512 -> 9, "
-      "%s, kernel %s, %u advisories\n",
-      o.cycles, o.intruders, o.int16 ? "int16" : "int8", mlp::to_string(kernel->id), advised);
+      "%s, kernel %s, %u advisories, %u heartbeats passed over\n",
+      o.cycles, o.intruders, o.int16 ? "int16" : "int8", mlp::to_string(kernel->id), advised,
+      heartbeats);
   report("cycle compute time, STATUS LastCycleTime (us)", compute_us);
   report("round trip on the host, SYNC to last STATUS page (us)", round_trip_us);
   std::printf(

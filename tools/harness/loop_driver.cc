@@ -64,6 +64,27 @@ std::size_t LoopDriver::receive_answer(std::span<can::Frame> out, int timeout_ms
   return n;
 }
 
+std::size_t LoopDriver::receive_cycle_answer(std::span<can::Frame> out, std::uint32_t cycle,
+                                             std::uint32_t& heartbeats, int timeout_ms) {
+  for (;;) {
+    const std::size_t n = receive_answer(out, timeout_ms);
+    bool advised = false;
+    can::StatusMsg page;
+    page.report.cycle = ~cycle;  // an answer without the cycle's page is not the cycle's answer
+    for (std::size_t i = 0; i < n; ++i) {
+      const can::MessageKind kind = can::classify(out[i].id);
+      advised = advised || kind == can::MessageKind::kAdvisory;
+      if (kind == can::MessageKind::kStatus) {
+        (void)can::decode(out[i], page);
+      }
+    }
+    if (n == 0 || advised || page.report.cycle == cycle) {
+      return n;
+    }
+    ++heartbeats;
+  }
+}
+
 platform::LoopExit LoopDriver::stop() {
   bus_.close();
   return join();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <thread>
 
@@ -31,6 +32,13 @@ class LoopDriver {
   // Receives frames into `out` until a STATUS page 7 ends an answer (or `out` is full); the
   // number received, 0 after timeout_ms without a complete answer.
   std::size_t receive_answer(std::span<can::Frame> out, int timeout_ms = 10000);
+  // The answer to SYNC `cycle`. In sync mode the loop sends a heartbeat (STATUS alone, carrying
+  // the last cycle answered) on any timer tick that saw no SYNC, so a driver that stalls longer
+  // than a cycle period (a loaded machine, a slow file write) finds heartbeats queued before its
+  // answer; they are passed over and counted in `heartbeats`. An answer with an ADVISORY, or
+  // whose STATUS carries `cycle`, ends the wait, so a wrong cycle number still reaches the caller.
+  std::size_t receive_cycle_answer(std::span<can::Frame> out, std::uint32_t cycle,
+                                   std::uint32_t& heartbeats, int timeout_ms = 10000);
   // Closes the bus end, so the loop returns (kPeerClosed), and waits for it.
   platform::LoopExit stop();
   // Waits for a loop that returns by itself (stop request, cycle limit).
