@@ -33,12 +33,13 @@ std::string file_sha256_hex(const std::filesystem::path& path) {
 }
 
 const mlp::KernelOps& kernel_from_environment() {
-  const char* forced = std::getenv("ACAS_KERNEL");
+  const mlp::KernelRequest request = mlp::kernel_request(nullptr);
   const mlp::KernelOps* ops = nullptr;
   const mlp::DispatchStatus status =
-      mlp::select_kernel(forced != nullptr ? forced : "", mlp::detect_cpu_features(), &ops);
+      mlp::select_kernel(request.name, mlp::detect_cpu_features(), &ops);
   if (status != mlp::DispatchStatus::kOk) {
-    throw std::runtime_error(std::string("ACAS_KERNEL: ") + mlp::to_string(status));
+    throw std::runtime_error(std::string(request.source) + " " + request.name + ": " +
+                             mlp::to_string(status));
   }
   return *ops;
 }

@@ -184,8 +184,9 @@ void run_armed(const std::vector<std::uint16_t>& dims, std::size_t inferences) {
   trusted.keys[0] = key.public_key;
   trusted.count = 1;
   const mlp::KernelOps* kernel = nullptr;
-  ASSERT_EQ(mlp::select_kernel(std::getenv("ACAS_KERNEL"), mlp::detect_cpu_features(), &kernel),
-            mlp::DispatchStatus::kOk);
+  ASSERT_EQ(
+      mlp::select_kernel(mlp::kernel_request(nullptr).name, mlp::detect_cpu_features(), &kernel),
+      mlp::DispatchStatus::kOk);
   std::vector<std::byte> arena(config::kArenaBytes);
   blob::Loader loader;
   ASSERT_EQ(loader.load(bytes, trusted, blob::kAnyObservation, *kernel, arena),

@@ -16,14 +16,12 @@
 namespace acas::cli {
 
 const mlp::KernelOps& choose_kernel(const std::string& flag) {
-  const char* env = std::getenv("ACAS_KERNEL");
-  const std::string forced = !flag.empty() ? flag : (env != nullptr ? env : "");
+  const mlp::KernelRequest request = mlp::kernel_request(flag.c_str());
   const mlp::KernelOps* ops = nullptr;
   const mlp::DispatchStatus status =
-      mlp::select_kernel(forced.c_str(), mlp::detect_cpu_features(), &ops);
+      mlp::select_kernel(request.name, mlp::detect_cpu_features(), &ops);
   if (status != mlp::DispatchStatus::kOk) {
-    throw std::runtime_error("kernel '" + forced + "' (" +
-                             (flag.empty() ? "ACAS_KERNEL" : "--kernel") +
+    throw std::runtime_error(std::string("kernel '") + request.name + "' (" + request.source +
                              "): " + mlp::to_string(status));
   }
   return *ops;

@@ -88,9 +88,12 @@ void report(const char* what, std::vector<std::uint32_t> us) {
 
 int run(const Options& o) {
   const mlp::KernelOps* kernel = nullptr;
-  const char* forced = o.kernel != nullptr ? o.kernel : std::getenv("ACAS_KERNEL");
-  if (mlp::select_kernel(forced, mlp::detect_cpu_features(), &kernel) != mlp::DispatchStatus::kOk) {
-    std::fprintf(stderr, "fc_cycle_bench: kernel %s cannot run here\n", forced);
+  const mlp::KernelRequest request = mlp::kernel_request(o.kernel);
+  const mlp::DispatchStatus dispatch =
+      mlp::select_kernel(request.name, mlp::detect_cpu_features(), &kernel);
+  if (dispatch != mlp::DispatchStatus::kOk) {
+    std::fprintf(stderr, "fc_cycle_bench: kernel %s (%s): %s\n", request.name, request.source,
+                 mlp::to_string(dispatch));
     return 2;
   }
   std::vector<std::uint16_t> dims = {obs::kFeatureCount};

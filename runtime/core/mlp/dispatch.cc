@@ -1,5 +1,6 @@
 #include "runtime/core/mlp/dispatch.h"
 
+#include <cstdlib>
 #include <cstring>
 
 #include "runtime/core/mlp/kernels/kernel_registry.h"
@@ -121,6 +122,18 @@ CpuFeatures detect_cpu_features() {
 
 bool kernel_available(KernelId id, const CpuFeatures& cpu) {
   return kernel_ops(id) != nullptr && cpu_supports(id, cpu);
+}
+
+KernelRequest kernel_request(const char* flag) {
+  if (flag != nullptr && flag[0] != '\0') {
+    return {flag, "--kernel"};
+  }
+  // Read once, at start-up, by the thread that chooses the kernel; nothing sets it meanwhile.
+  const char* environment = std::getenv("ACAS_KERNEL");
+  if (environment != nullptr && environment[0] != '\0') {
+    return {environment, "ACAS_KERNEL"};
+  }
+  return {};
 }
 
 DispatchStatus select_kernel(const char* forced, const CpuFeatures& cpu, const KernelOps** out) {

@@ -1,5 +1,5 @@
 // Kernel choice at start-up: the best kernel the CPU supports, unless one is forced by name
-// (the --kernel flag or the ACAS_KERNEL environment variable, read by the caller).
+// (a program's --kernel flag, else the ACAS_KERNEL environment variable).
 #pragma once
 
 #include <cstdint>
@@ -25,6 +25,16 @@ const char* to_string(DispatchStatus status);
 
 // Parses a printable kernel name (see to_string(KernelId)).
 bool parse_kernel_id(const char* name, KernelId* id);
+
+// What a program was asked to run, by the one rule acas-fc, acas, its tune tasks, the benchmarks
+// and the tests share: `flag` (the program's --kernel; null or empty when not given), else
+// ACAS_KERNEL, else nothing (`name` empty: the fastest). `source` names where `name` came from, for
+// the caller's error message.
+struct KernelRequest {
+  const char* name = "";
+  const char* source = "fastest available";
+};
+KernelRequest kernel_request(const char* flag);
 
 // `forced` null or empty: the fastest available kernel. Otherwise exactly that kernel, or an
 // error saying why it cannot run here.

@@ -109,12 +109,12 @@ int main(int argc, char** argv) {
   if (!acas::fc::parse_timing_mode(args.mode, &options.core.timing)) {
     return usage_error("--mode must be realtime or sync, not", args.mode);
   }
-  const char* forced = args.kernel != nullptr ? args.kernel : std::getenv("ACAS_KERNEL");
+  const acas::mlp::KernelRequest kernel = acas::mlp::kernel_request(args.kernel);
   const acas::mlp::DispatchStatus dispatch =
-      acas::mlp::select_kernel(forced, acas::mlp::detect_cpu_features(), &options.kernel);
+      acas::mlp::select_kernel(kernel.name, acas::mlp::detect_cpu_features(), &options.kernel);
   if (dispatch != acas::mlp::DispatchStatus::kOk) {
-    (void)std::fprintf(stderr, "acas-fc: kernel %s: %s; see acas-fc --help\n",
-                       forced != nullptr ? forced : "(fastest)", acas::mlp::to_string(dispatch));
+    (void)std::fprintf(stderr, "acas-fc: kernel %s (%s): %s; see acas-fc --help\n", kernel.name,
+                       kernel.source, acas::mlp::to_string(dispatch));
     return 2;
   }
   const auto filters = acas::platform::flight_filters();

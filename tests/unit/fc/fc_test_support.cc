@@ -80,7 +80,7 @@ TestBlob make_blob(const offline::QuantizedModel& model) {
 
 const mlp::KernelOps& best_kernel() {
   const mlp::KernelOps* ops = nullptr;
-  EXPECT_EQ(mlp::select_kernel(std::getenv("ACAS_KERNEL"), mlp::detect_cpu_features(), &ops),
+  EXPECT_EQ(mlp::select_kernel(mlp::kernel_request(nullptr).name, mlp::detect_cpu_features(), &ops),
             mlp::DispatchStatus::kOk);
   return *ops;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -299,6 +300,23 @@ TEST(KernelDispatch, ReferenceIsAlwaysAvailableAndForcible) {
   EXPECT_EQ(ops->id, KernelId::kReference);
   EXPECT_EQ(select_kernel("no-such-kernel", detect_cpu_features(), &ops),
             DispatchStatus::kUnknownKernel);
+}
+
+// One rule for every program: the flag, else ACAS_KERNEL, else the fastest.
+TEST(KernelDispatch, TheFlagWinsOverTheEnvironmentWhichWinsOverTheFastest) {
+  const char* saved = std::getenv("ACAS_KERNEL");
+  const std::string restore = saved != nullptr ? saved : "";
+  ASSERT_EQ(::unsetenv("ACAS_KERNEL"), 0);
+  EXPECT_STREQ(kernel_request(nullptr).name, "");
+  EXPECT_STREQ(kernel_request("").source, "fastest available");
+  ASSERT_EQ(::setenv("ACAS_KERNEL", "reference", 1), 0);
+  EXPECT_STREQ(kernel_request(nullptr).name, "reference");
+  EXPECT_STREQ(kernel_request("").source, "ACAS_KERNEL");
+  EXPECT_STREQ(kernel_request("avx2").name, "avx2");
+  EXPECT_STREQ(kernel_request("avx2").source, "--kernel");
+  ASSERT_EQ(
+      saved != nullptr ? ::setenv("ACAS_KERNEL", restore.c_str(), 1) : ::unsetenv("ACAS_KERNEL"),
+      0);
 }
 
 TEST(KernelDispatch, AutomaticChoiceIsTheFastestAvailable) {
