@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "offline/eval/armed_blob.h"
 #include "offline/quantize/quantize.h"
 #include "runtime/core/advisory/actions.h"
 #include "runtime/core/blob/blob_loader.h"
@@ -113,31 +114,18 @@ class BlobPolicy final : public EnginePolicy {
  public:
   BlobPolicy(const std::vector<std::uint8_t>& blob, const blob::PublicKey& key,
              const mlp::KernelOps& kernel)
-      : loader_(std::make_unique<blob::Loader>()), kernel_(&kernel) {
-    blob::TrustedKeys trusted;
-    trusted.keys[0] = key;
-    trusted.count = 1;
-    arena_.resize(config::kArenaBytes);
-    const blob::BlobStatus status =
-        loader_->load(blob, trusted, obs::kObservationVersion, kernel, arena_);
-    if (status != blob::BlobStatus::kOk) {
-      std::string reason = blob::to_string(status);
-      if (status == blob::BlobStatus::kModelInvalid) {
-        reason += std::string(" (") + mlp::to_string(loader_->engine_status()) + ")";
-      }
-      throw std::runtime_error("the runtime loader rejects the blob: " + reason);
-    }
-    check_observation_contract(loader_->engine().input_dim(), loader_->engine().output_dim(),
+      : armed_(arm_blob(blob, key, obs::kObservationVersion, kernel)), kernel_(&kernel) {
+    check_observation_contract(engine().input_dim(), engine().output_dim(),
                                obs::kObservationVersion, "blob");
   }
   std::string describe() const override {
-    return std::string(to_string(loader_->engine().precision())) +
+    return std::string(to_string(armed_.loader->engine().precision())) +
            " blob (runtime loader, kernel " + mlp::to_string(kernel_->id) + ")";
   }
 
  private:
-  mlp::Engine& engine() override { return loader_->engine(); }
-  std::unique_ptr<blob::Loader> loader_;  // large (golden-vector scratch): on the heap
+  mlp::Engine& engine() override { return armed_.loader->engine(); }
+  ArmedBlob armed_;
   const mlp::KernelOps* kernel_;
 };
 

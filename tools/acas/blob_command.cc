@@ -53,7 +53,7 @@ void inspect(const std::string& path) {
 
 void verify(const std::string& path, const std::string& pubkey, const std::string& kernel_flag) {
   const mlp::KernelOps& kernel = choose_kernel(kernel_flag);
-  ArmedBlob armed = arm_blob(path, pubkey, kernel);
+  offline::ArmedBlob armed = arm_blob(path, pubkey, kernel);
   std::cout << blob::to_string(armed.loader->state()) << ": " << path
             << " verified (CRC-32C, SHA-256 " << hex(armed.loader->digest())
             << ", Ed25519 signature), " << armed.loader->header().golden_count
@@ -83,7 +83,7 @@ std::vector<std::string> output_names(const blob::Loader& loader,
 void run(const std::string& path, const std::string& pubkey, const std::string& input_path,
          const std::string& kernel_flag, const std::string& float_model_path) {
   const mlp::KernelOps& kernel = choose_kernel(kernel_flag);
-  ArmedBlob armed = arm_blob(path, pubkey, kernel);
+  offline::ArmedBlob armed = arm_blob(path, pubkey, kernel);
   mlp::Engine& engine = armed.loader->engine();
   const offline::CsvRows rows = offline::read_csv_rows(input_path, engine.input_dim());
   const std::vector<std::string> names = output_names(*armed.loader, armed.bytes);

@@ -76,24 +76,14 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
   return loaded;
 }
 
-ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
-                   const mlp::KernelOps& kernel) {
-  ArmedBlob armed;
-  armed.bytes = offline::read_file(blob_path);
-  blob::TrustedKeys trusted;
-  trusted.keys[0] = offline::read_public_key(pubkey_path);
-  trusted.count = 1;
-  armed.arena.resize(config::kArenaBytes);
-  const blob::BlobStatus status =
-      armed.loader->load(armed.bytes, trusted, blob::kAnyObservation, kernel, armed.arena);
-  if (status != blob::BlobStatus::kOk) {
-    std::string reason = blob::to_string(status);
-    if (status == blob::BlobStatus::kModelInvalid) {
-      reason += std::string(" (") + mlp::to_string(armed.loader->engine_status()) + ")";
-    }
-    throw std::runtime_error(blob_path + ": rejected: " + reason);
+offline::ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
+                            const mlp::KernelOps& kernel) {
+  try {
+    return offline::arm_blob(offline::read_file(blob_path), offline::read_public_key(pubkey_path),
+                             blob::kAnyObservation, kernel);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(blob_path + ": " + e.what());
   }
-  return armed;
 }
 
 namespace {

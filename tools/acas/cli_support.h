@@ -10,6 +10,7 @@
 
 #include "offline/common/digest.h"
 #include "offline/common/utc_time.h"
+#include "offline/eval/armed_blob.h"
 #include "offline/eval/evaluate.h"
 #include "offline/export/exporter.h"
 #include "offline/model/float_mlp.h"
@@ -22,15 +23,10 @@ namespace acas::cli {
 // --kernel NAME, else the ACAS_KERNEL environment variable, else the fastest this CPU runs.
 const mlp::KernelOps& choose_kernel(const std::string& flag);
 
-// Reads, verifies and arms a blob under one trusted public key; throws with the loader's status
-// name on any failure. The loader (and its arena) live as long as the returned object.
-struct ArmedBlob {
-  std::vector<std::uint8_t> bytes;
-  std::vector<std::byte> arena;
-  std::unique_ptr<blob::Loader> loader = std::make_unique<blob::Loader>();
-};
-ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
-                   const mlp::KernelOps& kernel);
+// offline::arm_blob of a blob file under the public key in `pubkey_path`, for any observation
+// version; its refusals name the file.
+offline::ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
+                            const mlp::KernelOps& kernel);
 
 // A model file as a policy, the same way for every command that flies one. A float model
 // (`acas train`'s model.fmlp) flies as float, or is quantized through the export recipe
