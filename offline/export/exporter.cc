@@ -6,6 +6,7 @@
 #include "offline/eval/evaluate.h"
 #include "offline/export/blob_writer.h"
 #include "offline/quantize/quantize.h"
+#include "runtime/core/advisory/actions.h"
 #include "runtime/core/mlp/dispatch.h"
 
 namespace acas::offline {
@@ -39,14 +40,11 @@ Calibration in_flight_calibration(const FloatMlp& model, const std::vector<Encou
 }
 
 std::vector<std::string> output_names(const FloatMlp& model) {
-  if (model.output_dim() == 9 && model.rule() == mlp::OutputRule::kArgMax) {
+  if (model.output_dim() == advisory::kActionCount && model.rule() == mlp::OutputRule::kArgMax) {
     std::vector<std::string> names;
-    for (const char* v : {"CLIMB", "CLEAR", "DESCEND"}) {
-      for (const char* h : {"LEFT", "CLEAR", "RIGHT"}) {
-        names.push_back(std::string(v) + "/" + h);
-      }
+    for (std::uint8_t a = 0; a < advisory::kActionCount; ++a) {
+      names.emplace_back(advisory::action_name(a));  // the DBC's and every tool's spelling
     }
-    names[4] = "COC";
     return names;
   }
   if (model.output_dim() == 5 && model.rule() == mlp::OutputRule::kArgMin) {

@@ -31,4 +31,11 @@ cmp "${work}/float-model.csv" "${work}/blob.csv" ||
 metrics() { /usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(json.dumps(d["metrics"], sort_keys=True))' "$1"; }
 [ "$(metrics "${work}/float-model.json")" = "$(metrics "${work}/blob.json")" ] ||
   { echo "export_recipe_test: the .fmlp and its exported blob gave different metrics" >&2; exit 1; }
-echo "export_recipe_test: $(wc -l < "${work}/blob.csv") trace rows and the metrics are the same"
+# One spelling of the advisories: the manifest's output names are the DBC's Action values.
+dbc=$(dirname "$0")/../../schemas/acas.dbc
+"${acas}" blob inspect "${work}/policy.blob" | sed -n '/^{$/,/^}$/p' > "${work}/manifest.json"
+names=$(/usr/bin/python3 -c 'import json,sys; print(" ".join(json.load(open(sys.argv[1]))["model"]["output_names"]))' "${work}/manifest.json")
+dbc_names=$(grep -m1 '^VAL_ .* Action ' "${dbc}" | grep -o '"[^"]*"' | tr -d '"' | tr '\n' ' ' | sed 's/ $//')
+[ -n "${dbc_names}" ] && [ "${names}" = "${dbc_names}" ] ||
+  { echo "export_recipe_test: manifest output_names '${names}' are not the DBC's '${dbc_names}'" >&2; exit 1; }
+echo "export_recipe_test: $(wc -l < "${work}/blob.csv") trace rows and the metrics are the same; output names as in the DBC"
