@@ -55,6 +55,16 @@ std::vector<std::string> output_names(const FloatMlp& model) {
 
 namespace {
 
+nlohmann::json network_units(const FloatMlp& model) {
+  const auto list = [](const Eigen::VectorXf& v) {
+    return std::vector<float>(v.data(), v.data() + v.size());
+  };
+  return {{"input_mean", list(model.input().mean)},
+          {"input_range", list(model.input().range)},
+          {"output_scale", list(model.output().scale)},
+          {"output_offset", list(model.output().offset)}};
+}
+
 QuantizeOptions quantize_options(const ExportSettings& settings) {
   QuantizeOptions options;
   if (settings.activation == "search") {
@@ -138,6 +148,10 @@ ExportResult seal_export(const FloatMlp& model, const PreparedExport& prepared,
        {{"dims", dims},
         {"output_rule", model.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin"},
         {"output_names", output_names(model)},
+        // The float model's own units, which the blob's re-centred input transform and its
+        // reported outputs no longer show: properties stated in them (VNN-LIB's normalised inputs
+        // and raw outputs) reach the engine through these (acas verify of a blob).
+        {"network_units", network_units(model)},
         {"observation_version", model.observation_version()}}},
       {"quantization", prepared.quantization},
       {"golden", {{"count", result.golden}, {"from", "first rows of the check set"}}}};

@@ -1,10 +1,13 @@
-# Formal verification of networks: VNN-LIB properties and a branch-and-bound verifier.
+# Formal verification of networks: VNN-LIB properties and branch-and-bound verifiers of the float
+# network and of the integer network a blob holds.
 find_package(Threads REQUIRED)
 add_library(acas_verify STATIC
   property.cc
   vnnlib.cc
   network_bounds.cc
-  float_verifier.cc)
+  verdict.cc
+  float_verifier.cc
+  integer_verifier.cc)
 target_include_directories(acas_verify PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(acas_verify PUBLIC acas_model Eigen3::Eigen PRIVATE Threads::Threads)
+target_link_libraries(acas_verify PUBLIC acas_model acas_mlp Eigen3::Eigen PRIVATE Threads::Threads)
 acas_project_target(acas_verify)

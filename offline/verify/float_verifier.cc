@@ -286,18 +286,6 @@ class Search {
 
 }  // namespace
 
-const char* to_string(Verdict v) {
-  switch (v) {
-    case Verdict::kHolds:
-      return "holds";
-    case Verdict::kViolated:
-      return "violated";
-    case Verdict::kUnknown:
-      break;
-  }
-  return "unknown";
-}
-
 VerifyResult verify_float(const FloatMlp& model, const Property& property,
                           const VerifyOptions& options) {
   if (property.inputs != model.input_dim() || property.outputs != model.output_dim()) {

@@ -15,32 +15,12 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <cstddef>
-#include <string>
 
 #include "offline/model/float_mlp.h"
 #include "offline/verify/property.h"
+#include "offline/verify/verdict.h"
 
 namespace acas::offline::verify {
-
-enum class Verdict { kHolds, kViolated, kUnknown };
-const char* to_string(Verdict v);
-
-struct VerifyOptions {
-  double timeout_seconds = 0.0;  // 0: no limit
-  unsigned threads = 0;          // 0: one per core
-};
-
-struct VerifyResult {
-  Verdict verdict = Verdict::kUnknown;
-  std::string reason;  // why unknown
-  // A violated property's witness: the normalised input, and the raw outputs the plain
-  // evaluator gives for it.
-  Eigen::VectorXf counterexample;
-  Eigen::VectorXf outputs;
-  std::size_t boxes = 0;  // boxes bounded
-  double seconds = 0.0;
-};
 
 // The network is taken from its normalised inputs to its raw outputs, as VNN-LIB's ACAS Xu
 // instances are stated. Throws std::invalid_argument when the property's input or output count

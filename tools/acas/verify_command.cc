@@ -6,9 +6,11 @@
 #include <string>
 
 #include "offline/common/atomic_file.h"
+#include "offline/export/signing_key.h"
 #include "offline/model/float_model_file.h"
 #include "offline/nnet/nnet_reader.h"
 #include "offline/verify/float_verifier.h"
+#include "offline/verify/integer_verifier.h"
 #include "offline/verify/vnnlib.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
@@ -17,7 +19,7 @@ namespace acas::cli {
 namespace {
 
 struct VerifyArgs {
-  std::string model, property, json_out;
+  std::string model, pubkey, property, json_out;
   bool physical = false;
   double timeout = 0.0;
   unsigned threads = 0;
@@ -41,33 +43,65 @@ nlohmann::json to_array(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
 
-void run_verify(const VerifyArgs& a) {
+std::size_t constraint_count(const offline::verify::Property& p) {
+  std::size_t n = 0;
+  for (const auto& term : p.unsafe) {
+    n += term.size();
+  }
+  return n;
+}
+
+void print_property(const VerifyArgs& a, const offline::verify::Property& p, const char* units) {
+  std::cout << "property " << a.property << " (" << units << "): " << p.regions.size()
+            << " input box(es), " << p.unsafe.size() << " unsafe conjunction(s) of "
+            << constraint_count(p) << " constraint(s)\n";
+}
+
+// The common end of both forms: the time, the JSON report, the result word last.
+void finish(const VerifyArgs& a, const offline::verify::VerifyResult& r, nlohmann::json report,
+            const char* checked_by) {
+  std::cout << "bounded " << r.boxes << " boxes in " << std::fixed << std::setprecision(3)
+            << r.seconds << " s\n"
+            << std::defaultfloat;
+  report["result"] = offline::verify::to_string(r.verdict);
+  report["model"] = file_reference(a.model);
+  report["property"] = file_reference(a.property);
+  report["units"] = a.physical ? "physical" : "network";
+  report["boxes"] = r.boxes;
+  report["seconds"] = r.seconds;
+  if (!r.reason.empty()) {
+    report["reason"] = r.reason;
+  }
+  if (!a.json_out.empty()) {
+    offline::write_file_atomically(a.json_out, report.dump(2) + "\n");
+    std::cout << "wrote " << a.json_out << "\n";
+  }
+  switch (r.verdict) {
+    case offline::verify::Verdict::kHolds:
+      std::cout << "holds\n";
+      break;
+    case offline::verify::Verdict::kViolated:
+      std::cout << "violated (the counterexample above, re-checked by " << checked_by << ")\n";
+      break;
+    case offline::verify::Verdict::kUnknown:
+      std::cout << "unknown (" << r.reason << ")\n";
+      break;
+  }
+}
+
+void verify_float_model(const VerifyArgs& a) {
   const offline::FloatMlp model = load_network(a.model);
   const offline::verify::Property stated = offline::verify::read_vnnlib(a.property);
   const offline::verify::Property property =
       a.physical ? offline::verify::to_network_units(stated, model) : stated;
-  std::size_t constraints = 0;
-  for (const auto& term : property.unsafe) {
-    constraints += term.size();
-  }
   std::cout << "model " << a.model << ": " << model.input_dim() << " inputs, " << model.num_layers()
-            << " weight layers, " << model.output_dim() << " outputs\n"
-            << "property " << a.property << " ("
-            << (a.physical ? "physical units, mapped through the model's normalisation"
-                           : "normalised inputs, raw outputs")
-            << "): " << property.regions.size() << " input box(es), " << property.unsafe.size()
-            << " unsafe conjunction(s) of " << constraints << " constraint(s)\n";
+            << " weight layers, " << model.output_dim() << " outputs\n";
+  print_property(a, property,
+                 a.physical ? "physical units, mapped through the model's normalisation"
+                            : "normalised inputs, raw outputs");
   const offline::verify::VerifyResult r =
       offline::verify::verify_float(model, property, {a.timeout, a.threads});
-  std::cout << "bounded " << r.boxes << " boxes in " << std::fixed << std::setprecision(3)
-            << r.seconds << " s\n"
-            << std::defaultfloat;
-  nlohmann::json report = {{"result", offline::verify::to_string(r.verdict)},
-                           {"model", file_reference(a.model)},
-                           {"property", file_reference(a.property)},
-                           {"units", a.physical ? "physical" : "network"},
-                           {"boxes", r.boxes},
-                           {"seconds", r.seconds}};
+  nlohmann::json report = {{"network", "float"}};
   if (r.verdict == offline::verify::Verdict::kViolated) {
     const Eigen::VectorXd x = r.counterexample.cast<double>();
     const Eigen::VectorXd y = r.outputs.cast<double>();
@@ -84,24 +118,91 @@ void run_verify(const VerifyArgs& a) {
                                 {"raw_output", to_array(y)},
                                 {"reported_output", to_array(reported_y)}};
   }
-  if (!r.reason.empty()) {
-    report["reason"] = r.reason;
+  finish(a, r, report, "the plain evaluator");
+}
+
+// The float model's units that the manifest records, for properties in network units.
+offline::verify::IntegerUnits blob_units(const VerifyArgs& a, const nlohmann::json& manifest) {
+  offline::verify::IntegerUnits units;
+  if (a.physical) {
+    return units;
   }
-  if (!a.json_out.empty()) {
-    offline::write_file_atomically(a.json_out, report.dump(2) + "\n");
-    std::cout << "wrote " << a.json_out << "\n";
+  if (!manifest.contains("model") || !manifest["model"].contains("network_units")) {
+    throw std::invalid_argument(
+        a.model +
+        ": its manifest records no network_units, so normalised inputs and raw outputs mean "
+        "nothing for it; state the property in physical inputs and reported outputs with "
+        "--physical, or re-export the blob with this acas");
   }
-  switch (r.verdict) {
-    case offline::verify::Verdict::kHolds:
-      std::cout << "holds\n";
-      break;
-    case offline::verify::Verdict::kViolated:
-      std::cout << "violated (the counterexample above, re-checked by the plain evaluator)\n";
-      break;
-    case offline::verify::Verdict::kUnknown:
-      std::cout << "unknown (" << r.reason << ")\n";
-      break;
+  const nlohmann::json& u = manifest["model"]["network_units"];
+  const auto vector = [&u](const char* name) {
+    const auto v = u.at(name).get<std::vector<double>>();
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  units.input_mean = vector("input_mean");
+  units.input_range = vector("input_range");
+  units.output_scale = vector("output_scale");
+  units.output_offset = vector("output_offset");
+  return units;
+}
+
+void verify_blob(const VerifyArgs& a) {
+  const mlp::KernelOps& kernel = choose_kernel("");
+  offline::ArmedBlob armed = arm_blob(a.model, a.pubkey, kernel);
+  blob::TrustedKeys trusted;
+  trusted.keys[0] = offline::read_public_key(a.pubkey);
+  trusted.count = 1;
+  blob::BlobInfo info;
+  mlp::ModelView view;
+  const blob::BlobStatus status =
+      blob::verify(armed.bytes, trusted, blob::kAnyObservation, &info, &view);
+  if (status != blob::BlobStatus::kOk) {
+    throw std::runtime_error(a.model + ": rejected: " + blob::to_string(status));
   }
+  const nlohmann::json manifest = nlohmann::json::parse(info.manifest.begin(), info.manifest.end());
+  const offline::verify::IntegerUnits units = blob_units(a, manifest);
+  const offline::verify::Property property = offline::verify::read_vnnlib(a.property);
+  std::cout << "blob " << a.model << ": " << view.layers[0].inputs << " inputs, " << view.num_layers
+            << " weight layers, " << view.layers[view.num_layers - 1].outputs << " outputs, "
+            << offline::to_string(view.precision) << ", armed on kernel "
+            << mlp::to_string(kernel.id) << "\n";
+  print_property(a, property,
+                 a.physical
+                     ? "physical inputs, the engine's outputs"
+                     : "normalised inputs, raw outputs, through the manifest's network_units");
+  const offline::verify::IntegerVerifyResult r = offline::verify::verify_integer(
+      view, armed.loader->engine(), property, units, {a.timeout, 1});
+  nlohmann::json report = {{"network", "blob"}, {"precision", offline::to_string(view.precision)}};
+  if (r.result.verdict == offline::verify::Verdict::kViolated) {
+    const Eigen::VectorXd x = r.result.counterexample.cast<double>();
+    const Eigen::VectorXd y = r.result.outputs.cast<double>();
+    const Eigen::VectorXd physical_x = r.physical_input.cast<double>();
+    const Eigen::VectorXd quantized = r.quantized_input.cast<double>();
+    std::cout << "counterexample, as stated: " << vector_text("X", x) << "\n"
+              << "counterexample, physical:  " << vector_text("x", physical_x) << "\n"
+              << "quantized by the engine:   " << vector_text("z", quantized) << "\n"
+              << "outputs there, as stated:  " << vector_text("Y", y) << "\n";
+    report["counterexample"] = {{"input", to_array(x)},
+                                {"physical_input", to_array(physical_x)},
+                                {"quantized_input", to_array(quantized)},
+                                {"output", to_array(y)}};
+  }
+  finish(a, r.result, report, "the runtime engine on the verified blob");
+}
+
+void run_verify(const VerifyArgs& a) {
+  if (!a.pubkey.empty()) {
+    verify_blob(a);
+    return;
+  }
+  if (std::filesystem::path(a.model).extension() != ".nnet" &&
+      !offline::has_float_model_magic(offline::read_file(a.model))) {
+    throw std::invalid_argument(a.model +
+                                " is neither a float model nor an NNet network; a blob needs "
+                                "its public key: --pubkey PREFIX.pub");
+  }
+  verify_float_model(a);
 }
 
 }  // namespace
@@ -109,18 +210,22 @@ void run_verify(const VerifyArgs& a) {
 void add_verify_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "verify",
-      "Prove a VNN-LIB property of a float network, or find a counterexample (sound and "
-      "complete; the last line is holds, violated or unknown)");
+      "Prove a VNN-LIB property of a float network or of a blob's integer network, or find a "
+      "counterexample (sound and complete; the last line is holds, violated or unknown)");
   auto a = std::make_shared<VerifyArgs>();
-  cmd->add_option("--model", a->model, "Float model file or NNet network")
+  cmd->add_option("--model", a->model, "Float model file, NNet network, or signed blob")
       ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--pubkey", a->pubkey,
+                  "Public key of a blob (PREFIX.pub): verify the integer network the runtime "
+                  "engine computes")
       ->check(CLI::ExistingFile);
   cmd->add_option("--property", a->property, "VNN-LIB property (its asserts: the unsafe set)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_flag("--physical", a->physical,
-                "The property speaks of physical inputs and reported outputs, not of the "
-                "normalised inputs and raw outputs (VNN-COMP's convention)");
+                "The property speaks of physical inputs and reported outputs (a blob's: the "
+                "engine's), not of the normalised inputs and raw outputs (VNN-COMP's convention)");
   cmd->add_option("--timeout", a->timeout,
                   "Give up with unknown after this many seconds (0: never)")
       ->check(CLI::NonNegativeNumber);
