@@ -3,6 +3,7 @@
 #include <sys/timerfd.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <ctime>
 
@@ -18,22 +19,12 @@ timespec to_timespec(std::uint64_t ns) {
   return out;
 }
 
+constexpr std::array kTimerStatusNames{ACAS_TIMER_STATUSES(ACAS_ENUM_NAME)};
+
 }  // namespace
 
 const char* to_string(TimerStatus status) {
-  switch (status) {
-    case TimerStatus::kOk:
-      return "ok";
-    case TimerStatus::kNotExpired:
-      return "not expired";
-    case TimerStatus::kBadPeriod:
-      return "bad period";
-    case TimerStatus::kNotStarted:
-      return "timer not started";
-    case TimerStatus::kOsError:
-      return "timer system call failed";
-  }
-  return "unknown timer status";
+  return enum_name(kTimerStatusNames, status, "unknown timer status");
 }
 
 CycleTimer::~CycleTimer() {

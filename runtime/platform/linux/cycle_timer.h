@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "runtime/platform/linux/enum_list.h"
 #include "runtime/platform/linux/os_error.h"
 
 namespace acas::platform {
@@ -14,13 +15,19 @@ inline constexpr std::uint64_t kFlightCyclePeriodNs = 1'000'000'000;  // the 1 H
 inline constexpr std::uint64_t kMinCyclePeriodNs = 100'000;
 inline constexpr std::uint64_t kMaxCyclePeriodNs = 60'000'000'000;
 
-enum class TimerStatus : std::uint8_t {
-  kOk,          // read: at least one period expired
-  kNotExpired,  // read: no period expired since the last read
-  kBadPeriod,   // start: period outside [kMinCyclePeriodNs, kMaxCyclePeriodNs]
-  kNotStarted,
-  kOsError,  // see os_error()
-};
+// TimerStatus's enumerators and printable names, one list (enum_list.h).
+#define ACAS_TIMER_STATUSES(X)                                       \
+  /* read: at least one period expired */                            \
+  X(kOk, "ok")                                                       \
+  /* read: no period expired since the last read */                  \
+  X(kNotExpired, "not expired")                                      \
+  /* start: period outside [kMinCyclePeriodNs, kMaxCyclePeriodNs] */ \
+  X(kBadPeriod, "bad period")                                        \
+  X(kNotStarted, "timer not started")                                \
+  /* see os_error() */                                               \
+  X(kOsError, "timer system call failed")
+
+enum class TimerStatus : std::uint8_t { ACAS_TIMER_STATUSES(ACAS_ENUMERATOR) };
 
 const char* to_string(TimerStatus status);
 

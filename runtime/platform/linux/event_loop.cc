@@ -28,24 +28,12 @@ void close_fd(int& fd) {
   }
 }
 
+constexpr std::array kEventStatusNames{ACAS_EVENT_STATUSES(ACAS_ENUM_NAME)};
+
 }  // namespace
 
 const char* to_string(EventStatus status) {
-  switch (status) {
-    case EventStatus::kOk:
-      return "ok";
-    case EventStatus::kTimedOut:
-      return "timed out";
-    case EventStatus::kInterrupted:
-      return "interrupted";
-    case EventStatus::kBadArgument:
-      return "bad argument";
-    case EventStatus::kNotOpen:
-      return "event loop not open";
-    case EventStatus::kOsError:
-      return "event loop system call failed";
-  }
-  return "unknown event status";
+  return enum_name(kEventStatusNames, status, "unknown event status");
 }
 
 EventLoop::~EventLoop() {

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "runtime/platform/linux/enum_list.h"
 #include "runtime/platform/linux/os_error.h"
 
 namespace acas::platform {
@@ -27,14 +28,21 @@ struct ReadyEvents {
   bool any() const { return timer || transport || stop_signal != 0; }
 };
 
-enum class EventStatus : std::uint8_t {
-  kOk,           // something is ready
-  kTimedOut,     // nothing became ready within the wait
-  kInterrupted,  // another signal interrupted the wait: nothing is ready, wait again
-  kBadArgument,  // wait longer than kMaxWaitMs or negative
-  kNotOpen,
-  kOsError,  // see os_error()
-};
+// EventStatus's enumerators and printable names, one list (enum_list.h).
+#define ACAS_EVENT_STATUSES(X)                                            \
+  /* something is ready */                                                \
+  X(kOk, "ok")                                                            \
+  /* nothing became ready within the wait */                              \
+  X(kTimedOut, "timed out")                                               \
+  /* another signal interrupted the wait: nothing is ready, wait again */ \
+  X(kInterrupted, "interrupted")                                          \
+  /* wait longer than kMaxWaitMs or negative */                           \
+  X(kBadArgument, "bad argument")                                         \
+  X(kNotOpen, "event loop not open")                                      \
+  /* see os_error() */                                                    \
+  X(kOsError, "event loop system call failed")
+
+enum class EventStatus : std::uint8_t { ACAS_EVENT_STATUSES(ACAS_ENUMERATOR) };
 
 const char* to_string(EventStatus status);
 

@@ -446,6 +446,8 @@ bool options_valid(const FlightLoopOptions& o) {
          !o.blob_buffer.empty() && address % 8 == 0 && !o.arena.empty();
 }
 
+constexpr std::array kLoopExitNames{ACAS_LOOP_EXITS(ACAS_ENUM_NAME)};
+
 }  // namespace
 
 std::array<CanFilter, can::kFlightInputIds.size()> flight_filters() {
@@ -457,23 +459,7 @@ std::array<CanFilter, can::kFlightInputIds.size()> flight_filters() {
 }
 
 const char* to_string(LoopExit exit) {
-  switch (exit) {
-    case LoopExit::kStopSignal:
-      return "stop signal";
-    case LoopExit::kStopRequested:
-      return "stop requested";
-    case LoopExit::kCycleLimit:
-      return "cycle limit";
-    case LoopExit::kPeerClosed:
-      return "peer closed";
-    case LoopExit::kBadOptions:
-      return "bad options";
-    case LoopExit::kEventLoopFailed:
-      return "event loop failed";
-    case LoopExit::kTimerFailed:
-      return "timer failed";
-  }
-  return "unknown";
+  return enum_name(kLoopExitNames, exit, "unknown");
 }
 
 LoopExit run_flight_loop(FrameTransport& transport, fc::FlightCore& core,

@@ -27,6 +27,7 @@
 #include "runtime/core/fc/flight_core.h"
 #include "runtime/core/mlp/kernel.h"
 #include "runtime/platform/linux/cycle_timer.h"
+#include "runtime/platform/linux/enum_list.h"
 #include "runtime/platform/linux/frame_transport.h"
 
 namespace acas::platform {
@@ -65,15 +66,24 @@ struct FlightLoopOptions {
   int log_fd = 2;                           // -1: no log
 };
 
-enum class LoopExit : std::uint8_t {
-  kStopSignal,       // SIGINT or SIGTERM
-  kStopRequested,    // options.stop
-  kCycleLimit,       // options.max_cycles reached
-  kPeerClosed,       // the other end of a socket pair is gone
-  kBadOptions,       // a missing path, kernel or buffer, or a core configuration out of range
-  kEventLoopFailed,  // epoll or signalfd failed (logged with the system call)
-  kTimerFailed,      // the timerfd failed (logged with the system call)
-};
+// LoopExit's enumerators and printable names, one list (enum_list.h).
+#define ACAS_LOOP_EXITS(X)                                                     \
+  /* SIGINT or SIGTERM */                                                      \
+  X(kStopSignal, "stop signal")                                                \
+  /* options.stop */                                                           \
+  X(kStopRequested, "stop requested")                                          \
+  /* options.max_cycles reached */                                             \
+  X(kCycleLimit, "cycle limit")                                                \
+  /* the other end of a socket pair is gone */                                 \
+  X(kPeerClosed, "peer closed")                                                \
+  /* a missing path, kernel or buffer, or a core configuration out of range */ \
+  X(kBadOptions, "bad options")                                                \
+  /* epoll or signalfd failed (logged with the system call) */                 \
+  X(kEventLoopFailed, "event loop failed")                                     \
+  /* the timerfd failed (logged with the system call) */                       \
+  X(kTimerFailed, "timer failed")
+
+enum class LoopExit : std::uint8_t { ACAS_LOOP_EXITS(ACAS_ENUMERATOR) };
 const char* to_string(LoopExit exit);
 
 // Runs until one of the exits above. `transport` may be open or not (a SocketCAN transport whose

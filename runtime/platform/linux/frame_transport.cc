@@ -36,78 +36,22 @@ can_frame read_wire(std::span<const std::uint8_t> datagram) {
   return wire;
 }
 
+constexpr std::array kTransportStatusNames{ACAS_TRANSPORT_STATUSES(ACAS_ENUM_NAME)};
+constexpr std::array kDropReasonNames{ACAS_DROP_REASONS(ACAS_ENUM_NAME)};
+constexpr std::array kCanErrorClassNames{ACAS_CAN_ERROR_CLASSES(ACAS_ENUM_NAME)};
+
 }  // namespace
 
 const char* to_string(TransportStatus status) {
-  switch (status) {
-    case TransportStatus::kOk:
-      return "ok";
-    case TransportStatus::kWouldBlock:
-      return "would block";
-    case TransportStatus::kErrorFrame:
-      return "CAN error frame";
-    case TransportStatus::kDropped:
-      return "frame dropped";
-    case TransportStatus::kInterfaceDown:
-      return "interface down";
-    case TransportStatus::kNoSuchInterface:
-      return "no such CAN interface";
-    case TransportStatus::kPeerClosed:
-      return "peer closed";
-    case TransportStatus::kUnavailable:
-      return "CAN unavailable on this kernel";
-    case TransportStatus::kBadArgument:
-      return "bad argument";
-    case TransportStatus::kBadFrame:
-      return "bad frame (identifier over 29 bits or dlc over 8)";
-    case TransportStatus::kNotOpen:
-      return "not open";
-    case TransportStatus::kIoError:
-      return "I/O error";
-  }
-  return "unknown transport status";
+  return enum_name(kTransportStatusNames, status, "unknown transport status");
 }
 
 const char* to_string(DropReason reason) {
-  switch (reason) {
-    case DropReason::kStandardId:
-      return "standard (11-bit) identifier";
-    case DropReason::kRemote:
-      return "remote frame";
-    case DropReason::kFd:
-      return "CAN FD frame";
-    case DropReason::kBadLength:
-      return "bad length";
-    case DropReason::kNotSubscribed:
-      return "identifier not subscribed";
-  }
-  return "unknown drop reason";
+  return enum_name(kDropReasonNames, reason, "unknown drop reason");
 }
 
 const char* to_string(CanErrorClass error_class) {
-  switch (error_class) {
-    case CanErrorClass::kTxTimeout:
-      return "TX timeout";
-    case CanErrorClass::kLostArbitration:
-      return "lost arbitration";
-    case CanErrorClass::kController:
-      return "controller problem";
-    case CanErrorClass::kProtocol:
-      return "protocol violation";
-    case CanErrorClass::kTransceiver:
-      return "transceiver status";
-    case CanErrorClass::kNoAck:
-      return "no ACK";
-    case CanErrorClass::kBusOff:
-      return "bus off";
-    case CanErrorClass::kBusError:
-      return "bus error";
-    case CanErrorClass::kRestarted:
-      return "controller restarted";
-    case CanErrorClass::kErrorCounter:
-      return "error counter";
-  }
-  return "unknown CAN error class";
+  return enum_name(kCanErrorClassNames, error_class, "unknown CAN error class");
 }
 
 FrameTransport::~FrameTransport() {

@@ -17,53 +17,80 @@
 
 #include "runtime/core/can/frame.h"
 #include "runtime/core/config/capacities.h"
+#include "runtime/platform/linux/enum_list.h"
 #include "runtime/platform/linux/os_error.h"
 #include "runtime/platform/linux/saturating_count.h"
 
 namespace acas::platform {
 
-enum class TransportStatus : std::uint8_t {
-  kOk,
-  kWouldBlock,       // receive: nothing queued; send: the queue is full, the frame was not sent
-  kErrorFrame,       // receive: the controller reported bus trouble, see last_error_frame()
-  kDropped,          // receive: a frame the flight code does not accept, counted, not passed on
-  kInterfaceDown,    // the CAN interface is down or gone; reopen() once it is back
-  kNoSuchInterface,  // open/reopen: no interface of that name (or not a CAN interface)
-  kPeerClosed,       // the other end of a socket pair is gone
-  kUnavailable,      // this kernel cannot make the socket (no PF_CAN: CAN modules not loaded)
-  kBadArgument,      // open: interface name empty or too long, too many filters, id over 29 bits
-  kBadFrame,         // send: identifier over 29 bits or dlc over 8
-  kNotOpen,          // used before open, or after close
-  kIoError,          // any other failed system call, see os_error()
-};
+// TransportStatus's enumerators and printable names, one list (enum_list.h).
+#define ACAS_TRANSPORT_STATUSES(X)                                                \
+  X(kOk, "ok")                                                                    \
+  /* receive: nothing queued; send: the queue is full, the frame was not sent */  \
+  X(kWouldBlock, "would block")                                                   \
+  /* receive: the controller reported bus trouble, see last_error_frame() */      \
+  X(kErrorFrame, "CAN error frame")                                               \
+  /* receive: a frame the flight code does not accept, counted, not passed on */  \
+  X(kDropped, "frame dropped")                                                    \
+  /* the CAN interface is down or gone; reopen() once it is back */               \
+  X(kInterfaceDown, "interface down")                                             \
+  /* open/reopen: no interface of that name (or not a CAN interface) */           \
+  X(kNoSuchInterface, "no such CAN interface")                                    \
+  /* the other end of a socket pair is gone */                                    \
+  X(kPeerClosed, "peer closed")                                                   \
+  /* this kernel cannot make the socket (no PF_CAN: CAN modules not loaded) */    \
+  X(kUnavailable, "CAN unavailable on this kernel")                               \
+  /* open: interface name empty or too long, too many filters, id over 29 bits */ \
+  X(kBadArgument, "bad argument")                                                 \
+  /* send: identifier over 29 bits or dlc over 8 */                               \
+  X(kBadFrame, "bad frame (identifier over 29 bits or dlc over 8)")               \
+  /* used before open, or after close */                                          \
+  X(kNotOpen, "not open")                                                         \
+  /* any other failed system call, see os_error() */                              \
+  X(kIoError, "I/O error")
+
+enum class TransportStatus : std::uint8_t { ACAS_TRANSPORT_STATUSES(ACAS_ENUMERATOR) };
 
 const char* to_string(TransportStatus status);
 
-// Why a received frame was refused.
-enum class DropReason : std::uint8_t {
-  kStandardId,     // 11-bit identifier: every message of schemas/acas.dbc is extended
-  kRemote,         // remote transmission request
-  kFd,             // CAN FD frame
-  kBadLength,      // a datagram that is no classic frame, or a length field over 8
-  kNotSubscribed,  // an identifier no receive filter asked for
-};
-inline constexpr std::size_t kDropReasonCount = 5;
+// Why a received frame was refused: DropReason's enumerators and printable names, one list
+// (enum_list.h).
+#define ACAS_DROP_REASONS(X)                                             \
+  /* 11-bit identifier: every message of schemas/acas.dbc is extended */ \
+  X(kStandardId, "standard (11-bit) identifier")                         \
+  /* remote transmission request */                                      \
+  X(kRemote, "remote frame")                                             \
+  /* CAN FD frame */                                                     \
+  X(kFd, "CAN FD frame")                                                 \
+  /* a datagram that is no classic frame, or a length field over 8 */    \
+  X(kBadLength, "bad length")                                            \
+  /* an identifier no receive filter asked for */                        \
+  X(kNotSubscribed, "identifier not subscribed")
+
+enum class DropReason : std::uint8_t { ACAS_DROP_REASONS(ACAS_ENUMERATOR) };
+inline constexpr std::size_t kDropReasonCount = enum_count({ACAS_DROP_REASONS(ACAS_ENUM_NAME)});
 const char* to_string(DropReason reason);
 
-// The classes of a SocketCAN error frame, as bit positions of its identifier (linux/can/error.h).
-enum class CanErrorClass : std::uint8_t {
-  kTxTimeout,
-  kLostArbitration,
-  kController,  // controller problems: overflows, error-passive / warning levels (data[1])
-  kProtocol,    // protocol violations (data[2], data[3])
-  kTransceiver,
-  kNoAck,
-  kBusOff,
-  kBusError,
-  kRestarted,  // the controller restarted after bus-off
-  kErrorCounter,
-};
-inline constexpr std::size_t kCanErrorClassCount = 10;
+// The classes of a SocketCAN error frame, as bit positions of its identifier (linux/can/error.h):
+// CanErrorClass's enumerators and printable names, one list (enum_list.h).
+#define ACAS_CAN_ERROR_CLASSES(X)                                                \
+  X(kTxTimeout, "TX timeout")                                                    \
+  X(kLostArbitration, "lost arbitration")                                        \
+  /* controller problems: overflows, error-passive / warning levels (data[1]) */ \
+  X(kController, "controller problem")                                           \
+  /* protocol violations (data[2], data[3]) */                                   \
+  X(kProtocol, "protocol violation")                                             \
+  X(kTransceiver, "transceiver status")                                          \
+  X(kNoAck, "no ACK")                                                            \
+  X(kBusOff, "bus off")                                                          \
+  X(kBusError, "bus error")                                                      \
+  /* the controller restarted after bus-off */                                   \
+  X(kRestarted, "controller restarted")                                          \
+  X(kErrorCounter, "error counter")
+
+enum class CanErrorClass : std::uint8_t { ACAS_CAN_ERROR_CLASSES(ACAS_ENUMERATOR) };
+inline constexpr std::size_t kCanErrorClassCount =
+    enum_count({ACAS_CAN_ERROR_CLASSES(ACAS_ENUM_NAME)});
 const char* to_string(CanErrorClass error_class);
 
 // The wire: one struct can_frame per datagram; a receive buffer longer than a CAN FD frame, so
