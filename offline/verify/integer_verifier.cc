@@ -221,12 +221,23 @@ class IntegerSearch {
     return true;
   }
 
-  // Interval bounds of the property's outputs over the box, in the engine's integers.
-  void bound(const IntBox& box, Eigen::VectorXd& ylo, Eigen::VectorXd& yhi) const {
+  // What the bounds of a box know: each output's interval, and the intervals of the output
+  // layer's inputs and accumulators, through which a constraint is bounded as one linear form.
+  struct Bounds {
+    Eigen::VectorXd ylo, yhi;
+    std::vector<std::int64_t> last_lo, last_hi;  // the output layer's inputs
+    std::vector<std::int64_t> acc_lo, acc_hi;    // its accumulators
+  };
+
+  // Interval bounds over the box, in the engine's integers.
+  Bounds bound(const IntBox& box) const {
+    Bounds out;
     std::vector<std::int64_t> lo(box.lo.begin(), box.lo.end());
     std::vector<std::int64_t> hi(box.hi.begin(), box.hi.end());
-    ylo.resize(outputs_);
-    yhi.resize(outputs_);
+    out.ylo.resize(outputs_);
+    out.yhi.resize(outputs_);
+    out.acc_lo.resize(outputs_);
+    out.acc_hi.resize(outputs_);
     for (std::size_t l = 0; l < view_.num_layers; ++l) {
       const mlp::LayerView& layer = view_.layers[l];
       const bool last = l + 1 == view_.num_layers;
@@ -246,11 +257,69 @@ class IntegerSearch {
           next_hi[o] = requantize(acc_hi, layer, o);
           continue;
         }
-        output_interval(acc_lo, acc_hi, layer, o, ylo, yhi);
+        out.acc_lo[o] = acc_lo;
+        out.acc_hi[o] = acc_hi;
+        output_interval(acc_lo, acc_hi, layer, o, out.ylo, out.yhi);
+      }
+      if (last) {
+        out.last_lo = std::move(lo);
+        out.last_hi = std::move(hi);
+        break;
       }
       lo = std::move(next_lo);
       hi = std::move(next_hi);
     }
+    return out;
+  }
+
+  // The least value of c . Y over the box with the output layer substituted: Y_j = a_j acc_j +
+  // b_j + e_j, acc_j = bias_j + sum_i W_ji h_i, so c . Y is one linear form of the layer's inputs
+  // h, whose correlations a sum of per-output intervals loses (c = e_0 - e_1 compares two
+  // outputs of the same h). e_j is the float rounding of q_j = float(acc_j) * s_j + o_j: three
+  // roundings (two with a fused product), at most 4 units of 2^-24 of |acc_j s_j| + |o_j|.
+  // `magnitude` collects the terms' sizes for the caller's margin.
+  double substituted_least(const LinearConstraint& c, const Bounds& b, double& magnitude) const {
+    const mlp::LayerView& layer = view_.layers[view_.num_layers - 1];
+    std::vector<double> k(layer.inputs, 0.0);
+    double constant = 0.0;
+    double rounding = 0.0;
+    magnitude = 0.0;
+    for (std::size_t j = 0; j < outputs_; ++j) {
+      const double cj = c.coefficients(static_cast<Eigen::Index>(j));
+      if (cj == 0.0) {
+        continue;
+      }
+      double scale = layer.out_scale[j];
+      double offset = layer.out_offset[j];
+      if (units_.output_scale.size() != 0) {
+        const auto jj = static_cast<Eigen::Index>(j);
+        offset = (offset - units_.output_offset(jj)) / units_.output_scale(jj);
+        scale /= units_.output_scale(jj);
+      }
+      const double slope = cj * scale;
+      constant += cj * offset + slope * layer.bias[j];
+      magnitude += std::abs(cj * offset) + std::abs(slope * layer.bias[j]);
+      for (std::size_t i = 0; i < layer.inputs; ++i) {
+        k[i] += slope * weight(layer, j, i);
+      }
+      const double acc =
+          static_cast<double>(std::max(std::abs(b.acc_lo[j]), std::abs(b.acc_hi[j])));
+      const double q_scale = units_.output_scale.size() != 0
+                                 ? std::abs(units_.output_scale(static_cast<Eigen::Index>(j)))
+                                 : 1.0;
+      rounding += std::abs(cj) * 4.0 * std::ldexp(1.0, -24) *
+                  (acc * std::abs(layer.out_scale[j]) + std::abs(layer.out_offset[j])) / q_scale;
+      magnitude += std::abs(slope) * acc;
+    }
+    double least = constant - rounding;
+    for (std::size_t i = 0; i < layer.inputs; ++i) {
+      const double h = static_cast<double>(k[i] >= 0.0 ? b.last_lo[i] : b.last_hi[i]);
+      least += k[i] * h;
+      magnitude += std::abs(k[i]) *
+                   static_cast<double>(std::max(std::abs(b.last_lo[i]), std::abs(b.last_hi[i])));
+    }
+    magnitude += rounding;
+    return least;
   }
 
   std::int64_t requantize(std::int64_t acc, const mlp::LayerView& layer, std::size_t o) const {
@@ -287,9 +356,13 @@ class IntegerSearch {
 
   // True when every unsafe conjunction has a constraint unmet everywhere in the box.
   bool refuted(const IntBox& box) const {
-    Eigen::VectorXd ylo;
-    Eigen::VectorXd yhi;
-    bound(box, ylo, yhi);
+    const Bounds b = bound(box);
+    const auto exceeds = [](const LinearConstraint& c, double least, double margin) {
+      return c.strict ? least - margin >= c.bound : least - margin > c.bound;
+    };
+    // The double sums' own rounding: (terms + 2) units of double precision per magnitude, with
+    // a factor 8 for the divisions and products that formed the terms.
+    const double terms = static_cast<double>(outputs_ + view_.layers[view_.num_layers - 1].inputs);
     for (const Conjunction& term : property_.unsafe) {
       bool unmet = false;
       for (const LinearConstraint& c : term) {
@@ -297,13 +370,14 @@ class IntegerSearch {
         double magnitude = std::abs(c.bound);
         for (Eigen::Index j = 0; j < c.coefficients.size(); ++j) {
           const double cj = c.coefficients(j);
-          least += cj * (cj >= 0.0 ? ylo(j) : yhi(j));
-          magnitude += std::abs(cj) * std::max(std::abs(ylo(j)), std::abs(yhi(j)));
+          least += cj * (cj >= 0.0 ? b.ylo(j) : b.yhi(j));
+          magnitude += std::abs(cj) * std::max(std::abs(b.ylo(j)), std::abs(b.yhi(j)));
         }
-        // The sum's own rounding, bounded by (n + 2) units of double precision per magnitude.
-        const double margin =
-            static_cast<double>(c.coefficients.size() + 2) * DBL_EPSILON * magnitude;
-        unmet = unmet || (c.strict ? least - margin >= c.bound : least - margin > c.bound);
+        unmet = unmet || exceeds(c, least, 8.0 * (terms + 2.0) * DBL_EPSILON * magnitude);
+        double sub_magnitude = 0.0;
+        const double sub_least = substituted_least(c, b, sub_magnitude);
+        sub_magnitude += std::abs(c.bound);
+        unmet = unmet || exceeds(c, sub_least, 8.0 * (terms + 2.0) * DBL_EPSILON * sub_magnitude);
       }
       if (!unmet) {
         return false;
