@@ -1,17 +1,10 @@
-# Surrogate reward tuning (issue 5, item 1): Latin hypercube designs, the Matern 5/2 Gaussian
-# process, expected improvement with asynchronous (pending-point) proposals, and the paper's hand
-# overrides. Study storage and executors build on propose() (schemas/tune.md).
+# Reward tuning on the optimizer of offline/optimize: the paper's search space and hand overrides.
+# Study storage and executors build on optimize::propose() (schemas/tune.md).
 add_library(acas_tune STATIC
-  search_space.cc
-  latin_hypercube.cc
-  box_minimizer.cc
-  matern_kernel.cc
-  gaussian_process.cc
-  expected_improvement.cc
-  proposer.cc
+  reward_space.cc
   overrides.cc)
 target_include_directories(acas_tune PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(acas_tune PUBLIC Eigen3::Eigen acas_offline_common)
+target_link_libraries(acas_tune PUBLIC acas_optimize Eigen3::Eigen acas_offline_common)
 acas_project_target(acas_tune)
 
 # Studies (issue 5, items 2-3): the study config, the SQLite study file, the driver, its local and

@@ -3,15 +3,15 @@
 #include <stdexcept>
 #include <string>
 
-#include "offline/tune/latin_hypercube.h"
+#include "offline/optimize/latin_hypercube.h"
 
 namespace acas::offline::tune {
 
-Eigen::MatrixXd linear_sweep(const SearchSpace& space, const Eigen::VectorXd& from,
+Eigen::MatrixXd linear_sweep(const optimize::SearchSpace& space, const Eigen::VectorXd& from,
                              const Eigen::VectorXd& to, Eigen::Index count, bool include_ends) {
   validate(space);
-  check_point(space, from, "linear sweep: from");
-  check_point(space, to, "linear sweep: to");
+  optimize::check_point(space, from, "linear sweep: from");
+  optimize::check_point(space, to, "linear sweep: to");
   const Eigen::Index minimum = include_ends ? 2 : 1;
   if (count < minimum) {
     throw std::invalid_argument("linear sweep: count must be at least " + std::to_string(minimum) +
@@ -22,16 +22,16 @@ Eigen::MatrixXd linear_sweep(const SearchSpace& space, const Eigen::VectorXd& fr
     const double t = include_ends ? static_cast<double>(i) / static_cast<double>(count - 1)
                                   : static_cast<double>(i + 1) / static_cast<double>(count + 1);
     // The box is convex and both ends lie in it; clipping only removes rounding.
-    points.row(i) = clip_to_space(space, from + t * (to - from)).transpose();
+    points.row(i) = optimize::clip_to_space(space, from + t * (to - from)).transpose();
   }
   return points;
 }
 
-Eigen::MatrixXd box_samples(const SearchSpace& space, const Eigen::VectorXd& center,
+Eigen::MatrixXd box_samples(const optimize::SearchSpace& space, const Eigen::VectorXd& center,
                             const Eigen::VectorXd& half_widths, Eigen::Index count,
                             std::uint64_t seed) {
   validate(space);
-  check_point(space, center, "box samples: center");
+  optimize::check_point(space, center, "box samples: center");
   if (half_widths.size() != space.dimension() || !half_widths.allFinite() ||
       (half_widths.array() < 0).any()) {
     throw std::invalid_argument("box samples: half_widths must be " +
@@ -42,7 +42,7 @@ Eigen::MatrixXd box_samples(const SearchSpace& space, const Eigen::VectorXd& cen
   }
   const Eigen::VectorXd lower = (center - half_widths).cwiseMax(space.lower);
   const Eigen::VectorXd upper = (center + half_widths).cwiseMin(space.upper);
-  const Eigen::MatrixXd unit = latin_hypercube(count, space.dimension(), seed);
+  const Eigen::MatrixXd unit = optimize::latin_hypercube(count, space.dimension(), seed);
   const Eigen::RowVectorXd width = (upper - lower).transpose();
   return (unit.array().rowwise() * width.array()).matrix().rowwise() + lower.transpose();
 }

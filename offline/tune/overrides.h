@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "offline/tune/search_space.h"
+#include "offline/optimize/search_space.h"
 
 namespace acas::offline::tune {
 
@@ -13,7 +13,7 @@ namespace acas::offline::tune {
 // are strictly between, at i / (count + 1) for i = 1 .. count, since the ends are usually trials
 // already run; with them, at i / (count - 1) for i = 0 .. count - 1 (count >= 2).
 // Throws std::invalid_argument if an end lies outside the space or count is too small.
-Eigen::MatrixXd linear_sweep(const SearchSpace& space, const Eigen::VectorXd& from,
+Eigen::MatrixXd linear_sweep(const optimize::SearchSpace& space, const Eigen::VectorXd& from,
                              const Eigen::VectorXd& to, Eigen::Index count,
                              bool include_ends = false);
 
@@ -21,7 +21,7 @@ Eigen::MatrixXd linear_sweep(const SearchSpace& space, const Eigen::VectorXd& fr
 // (the box is clipped, not the points, so the design stays stratified within what is left).
 // A zero half width holds that parameter at the center's value. Throws std::invalid_argument if
 // the center lies outside the space, a half width is negative or not finite, or count < 1.
-Eigen::MatrixXd box_samples(const SearchSpace& space, const Eigen::VectorXd& center,
+Eigen::MatrixXd box_samples(const optimize::SearchSpace& space, const Eigen::VectorXd& center,
                             const Eigen::VectorXd& half_widths, Eigen::Index count,
                             std::uint64_t seed);
 

@@ -7,7 +7,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "offline/tune/gaussian_process.h"
+#include "offline/optimize/gaussian_process.h"
 #include "offline/tune/study.h"
 
 namespace acas::offline::tune {
@@ -190,7 +190,7 @@ ObjectiveTrace objective_trace(const StudyReport& report) {
 }
 
 std::vector<SurrogateSlice> surrogate_slices(const StudyReport& report, std::size_t points) {
-  const SearchSpace& space = report.config.space;
+  const optimize::SearchSpace& space = report.config.space;
   std::vector<const ReportTrial*> done;
   for (const ReportTrial& r : report.trials) {
     if (r.counted) {
@@ -207,8 +207,8 @@ std::vector<SurrogateSlice> surrogate_slices(const StudyReport& report, std::siz
     x.row(static_cast<Eigen::Index>(i)) = done[i]->trial.parameters.transpose();
     y(static_cast<Eigen::Index>(i)) = *done[i]->trial.value;
   }
-  const GaussianProcess gp =
-      fit_gaussian_process(space, x, y, report.config.proposer.fit, report.config.seed);
+  const optimize::GaussianProcess gp =
+      optimize::fit_gaussian_process(space, x, y, report.config.proposer.fit, report.config.seed);
   std::vector<SurrogateSlice> slices;
   for (Eigen::Index d = 0; d < space.dimension(); ++d) {
     SurrogateSlice s;
@@ -220,7 +220,7 @@ std::vector<SurrogateSlice> surrogate_slices(const StudyReport& report, std::siz
     for (std::size_t i = 0; i < points; ++i) {
       const double t = static_cast<double>(i) / static_cast<double>(points - 1);
       point(d) = space.lower(d) + t * (space.upper(d) - space.lower(d));
-      const GpPrediction p = gp.predict(point);
+      const optimize::GpPrediction p = gp.predict(point);
       s.x.push_back(point(d));
       s.mean.push_back(p.mean);
       s.sd.push_back(std::sqrt(std::max(p.variance, 0.0)));

@@ -10,11 +10,11 @@
 #include "offline/common/counter_rng.h"
 #include "offline/common/digest.h"
 #include "offline/llcem/generator.h"
+#include "offline/optimize/latin_hypercube.h"
 #include "offline/sim/config_json.h"
 #include "offline/sim/encounter_file.h"
 #include "offline/sim/uniform_generator.h"
 #include "offline/tune/executor.h"
-#include "offline/tune/latin_hypercube.h"
 #include "offline/tune/overrides.h"
 #include "offline/tune/study_task.h"
 
@@ -157,7 +157,8 @@ class Driver {
       p.row(static_cast<Eigen::Index>(i)) = pending[i]->parameters.transpose();
     }
     const std::uint64_t seed = CounterRng(config_.seed, trials.size()).next();
-    const Proposal proposal = propose(config_.space, x, y, p, 1, config_.proposer, seed);
+    const optimize::Proposal proposal =
+        optimize::propose(config_.space, x, y, p, 1, config_.proposer, seed);
     const Eigen::VectorXd point = proposal.points.row(0).transpose();
     const std::int64_t id =
         store_.add_trial(TrialOrigin::kEi, point, run_seeds(config_),
@@ -305,7 +306,7 @@ StudyStore create_study(const std::filesystem::path& study, const StudyConfig& c
     load_encounter_set(c.evaluation.encounters);  // refuse a bad set before the study exists
   }
   StudyStore store = StudyStore::create(study, to_json(c), study_config_hash(c));
-  const Eigen::MatrixXd design = latin_hypercube(
+  const Eigen::MatrixXd design = optimize::latin_hypercube(
       c.space, static_cast<Eigen::Index>(c.initial_design), c.seed, kDesignCandidates);
   for (Eigen::Index i = 0; i < design.rows(); ++i) {
     store.add_trial(TrialOrigin::kLhs, design.row(i).transpose(), run_seeds(c));

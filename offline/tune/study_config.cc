@@ -4,6 +4,7 @@
 
 #include "offline/config/json_schema.h"
 #include "offline/sim/config_json.h"
+#include "offline/tune/reward_space.h"
 #include "offline/tune/study_schema.h"
 
 namespace acas::offline::tune {
@@ -21,7 +22,7 @@ const char* to_string(ExecutorKind kind) {
   return kind == ExecutorKind::kSlurm ? "slurm" : "local";
 }
 
-void read_space(const json& document, SearchSpace& space) {
+void read_space(const json& document, optimize::SearchSpace& space) {
   if (!document.contains("parameters")) {
     return;
   }
@@ -90,7 +91,8 @@ StudyConfig study_config_from_json(const json& document, const std::string& sour
 
   const json& proposer = section(document, "proposer");
   if (proposer.contains("pending")) {
-    c.proposer.pending = pending_strategy_from_string(proposer.at("pending").get<std::string>());
+    c.proposer.pending =
+        optimize::pending_strategy_from_string(proposer.at("pending").get<std::string>());
   }
   read_if_present(proposer, "restarts", c.proposer.fit.restarts);
   read_if_present(proposer, "ei_candidates", c.proposer.ei.candidates);
@@ -204,7 +206,7 @@ json to_json(const StudyConfig& c) {
 
 TrainConfig run_training_config(const StudyConfig& config, const Eigen::VectorXd& parameters,
                                 std::size_t seed_index) {
-  check_point(config.space, parameters, "run parameters");
+  optimize::check_point(config.space, parameters, "run parameters");
   TrainConfig t = config.training;
   t.seed = config.training.seed + seed_index;
   for (Eigen::Index i = 0; i < config.space.dimension(); ++i) {

@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "offline/eval/evaluate.h"
+#include "offline/optimize/proposer.h"
+#include "offline/optimize/search_space.h"
 #include "offline/rl/train_config.h"
 #include "offline/tune/gates.h"
-#include "offline/tune/proposer.h"
-#include "offline/tune/search_space.h"
 
 namespace acas::offline::tune {
 
@@ -50,8 +50,8 @@ struct ExecutorConfig {
 
 struct StudyConfig {
   std::uint64_t seed = 1;
-  TrainConfig training;  // the base: reward costs and seed are set per run
-  SearchSpace space;     // default: reward_search_space()
+  TrainConfig training;         // the base: reward costs and seed are set per run
+  optimize::SearchSpace space;  // default: reward_search_space()
   std::size_t initial_design = 10;
   std::size_t trials = 50;
   std::size_t concurrency = 2;
@@ -59,7 +59,7 @@ struct StudyConfig {
   StudyEvaluation evaluation;
   ScoreConfig score;
   double max_alert_variance = 1e-3;
-  ProposerOptions proposer;
+  optimize::ProposerOptions proposer;
   ExecutorConfig executor;
   ExportGates gates;  // what `acas export --study` certifies
 };

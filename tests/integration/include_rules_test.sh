@@ -3,6 +3,8 @@
 #   runtime/        includes neither offline/ nor tools/ nor tests/
 #   runtime/core/   includes nothing of runtime/platform/
 #   offline/        includes neither tools/ nor runtime/platform/ nor tests/
+#   offline/optimize/ includes nothing of the rest of offline/ but offline/common/, nor runtime/:
+#                   the optimizer knows nothing of studies, training or what it optimizes
 #   tools/          includes nothing of tests/
 # Usage: include_rules_test.sh SOURCE_DIR [FILE...]; with FILEs (paths relative to SOURCE_DIR, as
 # the tree would hold them) only those are checked, which is how the test shows it catches a
@@ -22,6 +24,9 @@ forbidden() {  # FILE -> the include prefixes it may not use
   case "$1" in
     runtime/core/*) echo "offline/ tools/ tests/ runtime/platform/" ;;
     runtime/*) echo "offline/ tools/ tests/" ;;
+    offline/optimize/*)
+      echo "tools/ tests/ runtime/ $(cd offline && ls -d */ | grep -v -x -e optimize/ -e common/ |
+        sed 's|^|offline/|' | tr '\n' ' ')" ;;
     offline/*) echo "tools/ tests/ runtime/platform/" ;;
     tools/*) echo "tests/" ;;
   esac
@@ -36,6 +41,7 @@ for f in "${files[@]}"; do
       if [[ "${include}" == "${prefix}"* ]]; then
         room=${f%%/*}/
         [[ "${f}" == runtime/core/* ]] && room=runtime/core/
+        [[ "${f}" == offline/optimize/* ]] && room=offline/optimize/
         echo "${f}:${line}: #include \"${include}\": ${room} may not include ${prefix}" >&2
         violations=$((violations + 1))
       fi

@@ -25,19 +25,19 @@
 
 #include "offline/common/counter_rng.h"
 #include "offline/common/parallel.h"
-#include "offline/tune/latin_hypercube.h"
-#include "offline/tune/proposer.h"
+#include "offline/optimize/latin_hypercube.h"
+#include "offline/optimize/proposer.h"
 #include "tools/bench/bench_flags.h"
 
 namespace {
 
 using acas::bench::take_flag;
 using acas::offline::CounterRng;
-using namespace acas::offline::tune;
+namespace optimize = acas::offline::optimize;
 
 struct TestFunction {
   const char* name;
-  SearchSpace space;
+  optimize::SearchSpace space;
   double optimum;
   std::function<double(const Eigen::VectorXd&)> f;
 };
@@ -115,11 +115,12 @@ void append(Eigen::MatrixXd& x, Eigen::VectorXd& y, const Eigen::VectorXd& point
 }
 
 double sequential_ei(const Settings& s, const TestFunction& fn, std::uint64_t seed) {
-  Eigen::MatrixXd x = latin_hypercube(fn.space, initial_size(s, fn), seed, 10);
+  Eigen::MatrixXd x = optimize::latin_hypercube(fn.space, initial_size(s, fn), seed, 10);
   Eigen::VectorXd y = evaluate(fn, x);
   const Eigen::MatrixXd none(0, fn.space.dimension());
   while (x.rows() < s.evaluations) {
-    const Proposal p = propose(fn.space, x, y, none, 1, {}, CounterRng(seed, x.rows()).next());
+    const optimize::Proposal p =
+        optimize::propose(fn.space, x, y, none, 1, {}, CounterRng(seed, x.rows()).next());
     append(x, y, p.points.row(0).transpose(), fn.f(p.points.row(0).transpose()));
   }
   return y.minCoeff();
@@ -127,19 +128,19 @@ double sequential_ei(const Settings& s, const TestFunction& fn, std::uint64_t se
 
 // pending + 1 workers: the oldest running point finishes, then a new one is proposed while the
 // other `pending` still run.
-double async_ei(const Settings& s, PendingStrategy strategy, const TestFunction& fn,
+double async_ei(const Settings& s, optimize::PendingStrategy strategy, const TestFunction& fn,
                 std::uint64_t seed) {
-  ProposerOptions options;
+  optimize::ProposerOptions options;
   options.pending = strategy;
-  Eigen::MatrixXd x = latin_hypercube(fn.space, initial_size(s, fn), seed, 10);
+  Eigen::MatrixXd x = optimize::latin_hypercube(fn.space, initial_size(s, fn), seed, 10);
   Eigen::VectorXd y = evaluate(fn, x);
   const Eigen::Index d = fn.space.dimension();
   std::deque<Eigen::VectorXd> running;
   auto launched = static_cast<int>(x.rows());
   const int workers = std::min(s.pending + 1, s.evaluations - launched);
   if (workers > 0) {
-    const Proposal first = propose(fn.space, x, y, Eigen::MatrixXd(0, d), workers, options,
-                                   CounterRng(seed, x.rows()).next());
+    const optimize::Proposal first = optimize::propose(
+        fn.space, x, y, Eigen::MatrixXd(0, d), workers, options, CounterRng(seed, x.rows()).next());
     for (Eigen::Index i = 0; i < first.points.rows(); ++i) {
       running.push_back(first.points.row(i).transpose());
     }
@@ -154,8 +155,8 @@ double async_ei(const Settings& s, PendingStrategy strategy, const TestFunction&
       for (std::size_t i = 0; i < running.size(); ++i) {
         pending.row(static_cast<Eigen::Index>(i)) = running[i].transpose();
       }
-      const Proposal p =
-          propose(fn.space, x, y, pending, 1, options, CounterRng(seed, x.rows()).next());
+      const optimize::Proposal p =
+          optimize::propose(fn.space, x, y, pending, 1, options, CounterRng(seed, x.rows()).next());
       running.push_back(p.points.row(0).transpose());
       ++launched;
     }
@@ -177,7 +178,7 @@ double random_search(const Settings& s, const TestFunction& fn, std::uint64_t se
 }
 
 double lhs_alone(const Settings& s, const TestFunction& fn, std::uint64_t seed) {
-  return evaluate(fn, latin_hypercube(fn.space, s.evaluations, seed + 1, 10)).minCoeff();
+  return evaluate(fn, optimize::latin_hypercube(fn.space, s.evaluations, seed + 1, 10)).minCoeff();
 }
 
 double quantile(std::vector<double> v, double q) {
@@ -210,15 +211,15 @@ int main(int argc, char** argv) {
   methods.push_back({"GP-EI", [&](const TestFunction& fn, std::uint64_t seed) {
                        return sequential_ei(s, fn, seed);
                      }});
-  for (PendingStrategy strategy :
-       {PendingStrategy::kConstantLiarMin, PendingStrategy::kConstantLiarMean,
-        PendingStrategy::kConstantLiarMax, PendingStrategy::kKrigingBeliever}) {
-    if (strategy == ProposerOptions{}.pending) {
+  for (optimize::PendingStrategy strategy :
+       {optimize::PendingStrategy::kConstantLiarMin, optimize::PendingStrategy::kConstantLiarMean,
+        optimize::PendingStrategy::kConstantLiarMax, optimize::PendingStrategy::kKrigingBeliever}) {
+    if (strategy == optimize::ProposerOptions{}.pending) {
       default_async = methods.size();
     }
     methods.push_back({"GP-EI async, " + std::to_string(s.pending) + " pending, " +
                            to_string(strategy) +
-                           (strategy == ProposerOptions{}.pending ? " (default)" : ""),
+                           (strategy == optimize::ProposerOptions{}.pending ? " (default)" : ""),
                        [&, strategy](const TestFunction& fn, std::uint64_t seed) {
                          return async_ei(s, strategy, fn, seed);
                        }});

@@ -5,15 +5,16 @@
 
 #include <stdexcept>
 
-#include "tests/unit/tune/test_util.h"
+#include "offline/tune/reward_space.h"
+#include "tests/unit/optimize/test_util.h"
 
 namespace acas::offline::tune {
 namespace {
 
 TEST(Overrides, ASweepIsEvenlySpacedBetweenItsEnds) {
-  const SearchSpace s = reward_search_space();
-  const Eigen::VectorXd a = vec({-0.01, -0.05, -0.05});
-  const Eigen::VectorXd b = vec({-0.0007, -0.0869, -0.0130});
+  const optimize::SearchSpace s = reward_search_space();
+  const Eigen::VectorXd a = optimize::vec({-0.01, -0.05, -0.05});
+  const Eigen::VectorXd b = optimize::vec({-0.0007, -0.0869, -0.0130});
   const Eigen::MatrixXd inner = linear_sweep(s, a, b, 3);
   ASSERT_EQ(inner.rows(), 3);
   EXPECT_TRUE(inner.row(0).transpose().isApprox(a + 0.25 * (b - a)));
@@ -26,9 +27,9 @@ TEST(Overrides, ASweepIsEvenlySpacedBetweenItsEnds) {
 }
 
 TEST(Overrides, ABoxIsStratifiedAndClippedToTheSpace) {
-  const SearchSpace s = reward_search_space();
-  const Eigen::VectorXd center = vec({-0.01, -0.5, -0.98});
-  const Eigen::VectorXd half = vec({0.05, 0.1, 0.0});
+  const optimize::SearchSpace s = reward_search_space();
+  const Eigen::VectorXd center = optimize::vec({-0.01, -0.5, -0.98});
+  const Eigen::VectorXd half = optimize::vec({0.05, 0.1, 0.0});
   const Eigen::MatrixXd p = box_samples(s, center, half, 10, 3);
   ASSERT_EQ(p.rows(), 10);
   for (Eigen::Index i = 0; i < p.rows(); ++i) {
@@ -50,13 +51,13 @@ TEST(Overrides, ABoxIsStratifiedAndClippedToTheSpace) {
 }
 
 TEST(Overrides, BadInputsRaise) {
-  const SearchSpace s = reward_search_space();
-  const Eigen::VectorXd a = vec({-0.5, -0.5, -0.5});
-  EXPECT_THROW(linear_sweep(s, a, vec({0.5, -0.5, -0.5}), 3), std::invalid_argument);
+  const optimize::SearchSpace s = reward_search_space();
+  const Eigen::VectorXd a = optimize::vec({-0.5, -0.5, -0.5});
+  EXPECT_THROW(linear_sweep(s, a, optimize::vec({0.5, -0.5, -0.5}), 3), std::invalid_argument);
   EXPECT_THROW(linear_sweep(s, a, a, 0), std::invalid_argument);
   EXPECT_THROW(linear_sweep(s, a, a, 1, true), std::invalid_argument);
-  EXPECT_THROW(box_samples(s, a, vec({0.1, -0.1, 0.1}), 4, 0), std::invalid_argument);
-  EXPECT_THROW(box_samples(s, vec({-2, 0, 0}), Eigen::VectorXd::Zero(3), 4, 0),
+  EXPECT_THROW(box_samples(s, a, optimize::vec({0.1, -0.1, 0.1}), 4, 0), std::invalid_argument);
+  EXPECT_THROW(box_samples(s, optimize::vec({-2, 0, 0}), Eigen::VectorXd::Zero(3), 4, 0),
                std::invalid_argument);
   EXPECT_THROW(box_samples(s, a, Eigen::VectorXd::Zero(3), 0, 0), std::invalid_argument);
 }

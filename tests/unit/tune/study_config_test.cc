@@ -31,7 +31,7 @@ TEST(StudyConfigTest, DefaultsAreThePapersStudy) {
   EXPECT_EQ(c.space.names, (std::vector<std::string>{"alert", "reversal", "cease_alert"}));
   EXPECT_EQ(c.seeds_per_trial, 3u);
   EXPECT_EQ(c.executor.kind, ExecutorKind::kLocal);
-  EXPECT_EQ(c.proposer.pending, PendingStrategy::kKrigingBeliever);
+  EXPECT_EQ(c.proposer.pending, optimize::PendingStrategy::kKrigingBeliever);
 }
 
 TEST(StudyConfigTest, RoundTripsThroughItsResolvedJson) {

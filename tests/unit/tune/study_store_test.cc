@@ -10,7 +10,7 @@
 #include <fstream>
 
 #include "offline/tune/study.h"
-#include "tests/unit/tune/test_util.h"
+#include "tests/unit/optimize/test_util.h"
 
 namespace acas::offline::tune {
 namespace {
@@ -47,9 +47,11 @@ TEST_F(StudyStoreTest, RoundTripsTrialsAndRuns) {
   const std::filesystem::path path = dir_ / "s.db";
   {
     StudyStore store = StudyStore::create(path, {{"seed", 5}}, "abc");
-    EXPECT_EQ(store.add_trial(TrialOrigin::kLhs, vec({-0.5, -0.25, -0.125}), {11, 12}), 1);
-    EXPECT_EQ(
-        store.add_trial(TrialOrigin::kBox, vec({-0.1, -0.2, -0.3}), {11, 12}, {{"around", 1}}), 2);
+    EXPECT_EQ(store.add_trial(TrialOrigin::kLhs, optimize::vec({-0.5, -0.25, -0.125}), {11, 12}),
+              1);
+    EXPECT_EQ(store.add_trial(TrialOrigin::kBox, optimize::vec({-0.1, -0.2, -0.3}), {11, 12},
+                              {{"around", 1}}),
+              2);
     store.mark_trial_running(1);
     store.mark_run_running(1, 0, "123_0");
     store.record_run_done(1, 0, metrics_json(0.01, 0.2, 0.003), {{"x", 1}});
@@ -61,7 +63,7 @@ TEST_F(StudyStoreTest, RoundTripsTrialsAndRuns) {
   ASSERT_EQ(trials.size(), 2u);
   EXPECT_EQ(trials[0].status, RunStatus::kRunning);
   EXPECT_EQ(trials[1].origin, TrialOrigin::kBox);
-  EXPECT_EQ(trials[1].parameters, vec({-0.1, -0.2, -0.3}));
+  EXPECT_EQ(trials[1].parameters, optimize::vec({-0.1, -0.2, -0.3}));
   EXPECT_EQ(trials[1].proposal["around"], 1);
   const std::vector<RunRecord> runs = store.runs(1);
   ASSERT_EQ(runs.size(), 2u);
@@ -75,7 +77,7 @@ TEST_F(StudyStoreTest, RoundTripsTrialsAndRuns) {
 
 TEST_F(StudyStoreTest, RetriesUpToTheLimitThenFails) {
   StudyStore store = StudyStore::create(dir_ / "s.db", nlohmann::json::object(), "");
-  store.add_trial(TrialOrigin::kLhs, vec({-0.5}), {1});
+  store.add_trial(TrialOrigin::kLhs, optimize::vec({-0.5}), {1});
   for (int attempt = 1; attempt <= 3; ++attempt) {
     store.mark_run_running(1, 0, "local");
     store.record_run_failure(1, 0, "exit 1", 3);
@@ -86,7 +88,7 @@ TEST_F(StudyStoreTest, RetriesUpToTheLimitThenFails) {
 
 TEST_F(StudyStoreTest, ScoresTheBestSeedAndTheAlertVariance) {
   StudyStore store = StudyStore::create(dir_ / "s.db", nlohmann::json::object(), "");
-  store.add_trial(TrialOrigin::kLhs, vec({-0.5}), {1, 2, 3});
+  store.add_trial(TrialOrigin::kLhs, optimize::vec({-0.5}), {1, 2, 3});
   store.record_run_done(1, 0, metrics_json(0.010, 0.30, 0.010), {});
   store.record_run_done(1, 1, metrics_json(0.002, 0.20, 0.003), {});
   store.mark_run_running(1, 2, "local");

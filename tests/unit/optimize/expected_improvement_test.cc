@@ -1,5 +1,5 @@
 // Expected improvement: the closed form against Monte Carlo, its limits, and its maximization.
-#include "offline/tune/expected_improvement.h"
+#include "offline/optimize/expected_improvement.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <numbers>
 
 #include "offline/common/counter_rng.h"
-#include "tests/unit/tune/test_util.h"
+#include "tests/unit/optimize/test_util.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 namespace {
 
 TEST(ExpectedImprovement, ClosedFormMatchesMonteCarlo) {
@@ -130,4 +130,4 @@ TEST(ExpectedImprovement, BadOptionsRaise) {
 }
 
 }  // namespace
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -12,7 +12,7 @@
 
 #include <Eigen/Core>
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 struct Matern52 {
   Eigen::VectorXd length_scales;
@@ -28,4 +28,4 @@ struct Matern52 {
   Eigen::MatrixXd gram(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) const;
 };
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

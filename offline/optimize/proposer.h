@@ -14,11 +14,11 @@
 #include <cstdint>
 #include <string>
 
-#include "offline/tune/expected_improvement.h"
-#include "offline/tune/gaussian_process.h"
-#include "offline/tune/search_space.h"
+#include "offline/optimize/expected_improvement.h"
+#include "offline/optimize/gaussian_process.h"
+#include "offline/optimize/search_space.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 enum class PendingStrategy {
   kConstantLiarMin,
@@ -71,4 +71,4 @@ Proposal propose(const SearchSpace& space, const Eigen::MatrixXd& completed_x,
                  const Eigen::VectorXd& completed_y, const Eigen::MatrixXd& pending_x,
                  Eigen::Index count, const ProposerOptions& options, std::uint64_t seed);
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

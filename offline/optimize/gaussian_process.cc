@@ -1,4 +1,4 @@
-#include "offline/tune/gaussian_process.h"
+#include "offline/optimize/gaussian_process.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include "offline/common/counter_rng.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 namespace {
 
@@ -252,7 +252,7 @@ GpPrediction GaussianProcess::predict(const Eigen::VectorXd& x, bool with_gradie
 
 double GaussianProcess::log_marginal_likelihood() const {
   const Eigen::VectorXd z = (y_.array() - scaling_.mean) / scaling_.scale;
-  return *tune::log_marginal_likelihood(unit_x_, z, theta_of(hyperparameters_), nullptr);
+  return *optimize::log_marginal_likelihood(unit_x_, z, theta_of(hyperparameters_), nullptr);
 }
 
 GaussianProcess fit_gaussian_process(const SearchSpace& space, const Eigen::MatrixXd& x,
@@ -307,4 +307,4 @@ GaussianProcess fit_gaussian_process(const SearchSpace& space, const Eigen::Matr
   return {space, x, y, hyperparameters_of(best.x), scaling};
 }
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -1,4 +1,4 @@
-#include "offline/tune/latin_hypercube.h"
+#include "offline/optimize/latin_hypercube.h"
 
 #include <limits>
 #include <numeric>
@@ -9,7 +9,7 @@
 
 #include "offline/common/counter_rng.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 namespace {
 
@@ -68,4 +68,4 @@ Eigen::MatrixXd latin_hypercube(const SearchSpace& space, Eigen::Index n, std::u
   return from_unit(space, latin_hypercube(n, space.dimension(), seed, candidates));
 }
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -1,5 +1,5 @@
 // A search space is validated field by field, and each message names the field.
-#include "offline/tune/search_space.h"
+#include "offline/optimize/search_space.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "tests/unit/tune/test_util.h"
+#include "tests/unit/optimize/test_util.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 namespace {
 
 std::string error_of(const SearchSpace& s) {
@@ -21,39 +21,30 @@ std::string error_of(const SearchSpace& s) {
   return "";
 }
 
-TEST(SearchSpace, TheRewardSpaceIsThePapers) {
-  const SearchSpace s = reward_search_space();
-  EXPECT_NO_THROW(validate(s));
-  ASSERT_EQ(s.dimension(), 3);
-  EXPECT_EQ(s.names[1], "reversal");
-  EXPECT_EQ(s.lower[2], -1.0);
-  EXPECT_EQ(s.upper[0], 0.0);
-}
-
 TEST(SearchSpace, BadConfigsRaiseNamingTheField) {
-  SearchSpace s = reward_search_space();
+  SearchSpace s = cost_box();
   s.upper[1] = -1.0;  // lo == hi
   EXPECT_NE(error_of(s).find("upper[1] (reversal)"), std::string::npos) << error_of(s);
-  s = reward_search_space();
+  s = cost_box();
   s.lower[2] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(error_of(s).find("lower[2] (cease_alert) is not finite"), std::string::npos);
-  s = reward_search_space();
+  s = cost_box();
   s.upper[0] = std::numeric_limits<double>::infinity();
   EXPECT_NE(error_of(s).find("upper[0]"), std::string::npos);
-  s = reward_search_space();
+  s = cost_box();
   s.names[2] = "alert";
   EXPECT_NE(error_of(s).find("names[2] 'alert' appears twice"), std::string::npos);
-  s = reward_search_space();
+  s = cost_box();
   s.names[0] = "";
   EXPECT_NE(error_of(s).find("names[0] is empty"), std::string::npos);
-  s = reward_search_space();
+  s = cost_box();
   s.names.pop_back();
   EXPECT_NE(error_of(s).find("same size"), std::string::npos);
   EXPECT_NE(error_of(SearchSpace{}).find("at least one parameter"), std::string::npos);
 }
 
 TEST(SearchSpace, PointsOutsideTheBoxAreRefused) {
-  const SearchSpace s = reward_search_space();
+  const SearchSpace s = cost_box();
   EXPECT_NO_THROW(check_point(s, vec({-0.5, -1.0, 0.0}), "p"));
   try {
     check_point(s, vec({-0.5, 0.1, 0.0}), "trial 7");
@@ -76,4 +67,4 @@ TEST(SearchSpace, UnitMapsRoundTrip) {
 }
 
 }  // namespace
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

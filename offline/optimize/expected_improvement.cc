@@ -1,4 +1,4 @@
-#include "offline/tune/expected_improvement.h"
+#include "offline/optimize/expected_improvement.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "offline/common/counter_rng.h"
-#include "offline/tune/latin_hypercube.h"
+#include "offline/optimize/latin_hypercube.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 ExpectedImprovement expected_improvement(double mean, double sd, double best, double xi) {
   const double improvement = best - xi - mean;
@@ -107,4 +107,4 @@ EiMaximum maximize_expected_improvement(const GaussianProcess& gp, double best,
   return result;
 }
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

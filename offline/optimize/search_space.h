@@ -1,5 +1,5 @@
 // The box the optimizer searches: one named parameter per dimension with its bounds. Every other
-// part of offline/tune takes points in these units (rows of a matrix, one column per parameter)
+// part of offline/optimize takes points in these units (rows of a matrix, one column per parameter)
 // and maps them to the unit cube itself, so the surrogate's length scales and the optimizer's
 // tolerances mean the same thing whatever the bounds are.
 #pragma once
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 struct SearchSpace {
   std::vector<std::string> names;
@@ -17,10 +17,6 @@ struct SearchSpace {
 
   Eigen::Index dimension() const { return lower.size(); }
 };
-
-// The paper's space: Alert, Reversal and Cease-Alert costs, each in [-1, 0] (NMAC is fixed at -1,
-// schemas/reward.md); names as in the training config's "reward" section.
-SearchSpace reward_search_space();
 
 // Throws std::invalid_argument naming the field: no dimension, names and bounds of different
 // sizes, an empty or repeated name, a bound that is not finite, or lower >= upper.
@@ -35,4 +31,4 @@ Eigen::MatrixXd to_unit(const SearchSpace& space, const Eigen::MatrixXd& points)
 Eigen::MatrixXd from_unit(const SearchSpace& space, const Eigen::MatrixXd& unit_points);
 Eigen::VectorXd clip_to_space(const SearchSpace& space, const Eigen::VectorXd& point);
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

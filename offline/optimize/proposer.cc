@@ -1,13 +1,13 @@
-#include "offline/tune/proposer.h"
+#include "offline/optimize/proposer.h"
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include "offline/common/counter_rng.h"
-#include "offline/tune/latin_hypercube.h"
+#include "offline/optimize/latin_hypercube.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 namespace {
 
@@ -170,4 +170,4 @@ Proposal propose(const SearchSpace& space, const Eigen::MatrixXd& completed_x,
   return proposal;
 }
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -1,5 +1,5 @@
 // Latin hypercube: one point per stratum per dimension, seeded, maximin improves the spread.
-#include "offline/tune/latin_hypercube.h"
+#include "offline/optimize/latin_hypercube.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 namespace {
 
 void expect_stratified(const Eigen::MatrixXd& design, const Eigen::VectorXd& lower,
@@ -36,7 +36,7 @@ TEST(LatinHypercube, EveryStratumOfEveryDimensionHoldsOnePoint) {
       expect_stratified(d, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Ones(3));
     }
   }
-  const SearchSpace s = reward_search_space();
+  const SearchSpace s = cost_box();
   expect_stratified(latin_hypercube(s, 12, 3), s.lower, s.upper);
 }
 
@@ -56,10 +56,10 @@ TEST(LatinHypercube, BadSizesRaise) {
   EXPECT_THROW(latin_hypercube(0, 3, 1), std::invalid_argument);
   EXPECT_THROW(latin_hypercube(3, 0, 1), std::invalid_argument);
   EXPECT_THROW(latin_hypercube(3, 3, 1, 0), std::invalid_argument);
-  SearchSpace bad = reward_search_space();
+  SearchSpace bad = cost_box();
   bad.lower[0] = 1.0;
   EXPECT_THROW(latin_hypercube(bad, 5, 1), std::invalid_argument);
 }
 
 }  // namespace
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -6,9 +6,9 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "offline/tune/search_space.h"
+#include "offline/optimize/search_space.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 // n points (rows) in [0, 1)^d, uniform within their strata. With candidates > 1, that many designs
 // are drawn and the one whose closest pair of points is farthest apart is kept (maximin), which
@@ -25,4 +25,4 @@ Eigen::MatrixXd latin_hypercube(const SearchSpace& space, Eigen::Index n, std::u
 // The smallest Euclidean distance between two rows (infinity for fewer than two rows).
 double min_pairwise_distance(const Eigen::MatrixXd& points);
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

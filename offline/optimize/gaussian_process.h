@@ -15,11 +15,11 @@
 #include <cstdint>
 #include <optional>
 
-#include "offline/tune/box_minimizer.h"
-#include "offline/tune/matern_kernel.h"
-#include "offline/tune/search_space.h"
+#include "offline/optimize/box_minimizer.h"
+#include "offline/optimize/matern_kernel.h"
+#include "offline/optimize/search_space.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 struct GpHyperparameters {
   Eigen::VectorXd length_scales;  // unit-cube units, one per dimension
@@ -113,4 +113,4 @@ std::optional<double> log_marginal_likelihood(const Eigen::MatrixXd& u, const Ei
                                               const Eigen::VectorXd& theta,
                                               Eigen::VectorXd* gradient);
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

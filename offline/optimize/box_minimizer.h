@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 #include <functional>
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 // Returns f(x) and writes its gradient. A non-finite value marks a point the function cannot be
 // evaluated at (e.g. a covariance that does not factor); the line search backs off from it.
@@ -37,4 +37,4 @@ BoxMinimum minimize_in_box(const BoxObjective& f, const Eigen::VectorXd& x0,
                            const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
                            const BoxMinimizerOptions& options = {});
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

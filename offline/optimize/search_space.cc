@@ -1,11 +1,11 @@
-#include "offline/tune/search_space.h"
+#include "offline/optimize/search_space.h"
 
 #include <cmath>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 namespace {
 
@@ -19,12 +19,6 @@ std::string field(const SearchSpace& space, const char* bound, Eigen::Index k) {
 }
 
 }  // namespace
-
-SearchSpace reward_search_space() {
-  return {{"alert", "reversal", "cease_alert"},
-          Eigen::VectorXd::Constant(3, -1.0),
-          Eigen::VectorXd::Zero(3)};
-}
 
 void validate(const SearchSpace& space) {
   const Eigen::Index d = space.dimension();
@@ -91,4 +85,4 @@ Eigen::VectorXd clip_to_space(const SearchSpace& space, const Eigen::VectorXd& p
   return point.cwiseMax(space.lower).cwiseMin(space.upper);
 }
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

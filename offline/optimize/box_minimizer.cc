@@ -1,4 +1,4 @@
-#include "offline/tune/box_minimizer.h"
+#include "offline/optimize/box_minimizer.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 namespace {
 
@@ -113,4 +113,4 @@ BoxMinimum minimize_in_box(const BoxObjective& f, const Eigen::VectorXd& x0,
   return result;
 }
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

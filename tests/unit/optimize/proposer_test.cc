@@ -1,5 +1,5 @@
 // Proposals: batches spread out, pending points are avoided, results are seeded.
-#include "offline/tune/proposer.h"
+#include "offline/optimize/proposer.h"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "offline/tune/latin_hypercube.h"
-#include "tests/unit/tune/test_util.h"
+#include "offline/optimize/latin_hypercube.h"
+#include "tests/unit/optimize/test_util.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 namespace {
 
 // A smooth bowl with its minimum inside the reward space.
@@ -20,8 +20,8 @@ Eigen::VectorXd bowl(const Eigen::MatrixXd& x) {
 }
 
 struct Data {
-  SearchSpace space = reward_search_space();
-  Eigen::MatrixXd x = latin_hypercube(reward_search_space(), 8, 3, 5);
+  SearchSpace space = cost_box();
+  Eigen::MatrixXd x = latin_hypercube(cost_box(), 8, 3, 5);
   Eigen::VectorXd y = bowl(x);
 };
 
@@ -114,4 +114,4 @@ TEST(Proposer, BadInputsRaise) {
 }
 
 }  // namespace
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -1,8 +1,8 @@
-#include "offline/tune/matern_kernel.h"
+#include "offline/optimize/matern_kernel.h"
 
 #include <cmath>
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 namespace {
 const double kSqrt5 = std::sqrt(5.0);
@@ -39,4 +39,4 @@ Eigen::MatrixXd Matern52::gram(const Eigen::MatrixXd& a, const Eigen::MatrixXd& 
   return k;
 }
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -11,10 +11,10 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "offline/tune/box_minimizer.h"
-#include "offline/tune/gaussian_process.h"
+#include "offline/optimize/box_minimizer.h"
+#include "offline/optimize/gaussian_process.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 
 struct ExpectedImprovement {
   double value = 0.0;
@@ -50,4 +50,4 @@ struct EiMaximum {
 EiMaximum maximize_expected_improvement(const GaussianProcess& gp, double best,
                                         const EiMaximizerOptions& options, std::uint64_t seed);
 
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

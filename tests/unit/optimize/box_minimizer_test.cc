@@ -1,13 +1,13 @@
 // The projected quasi-Newton method: interior minima, minima on a bound, any scale of f.
-#include "offline/tune/box_minimizer.h"
+#include "offline/optimize/box_minimizer.h"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
-#include "tests/unit/tune/test_util.h"
+#include "tests/unit/optimize/test_util.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 namespace {
 
 double rosenbrock(const Eigen::VectorXd& x, Eigen::VectorXd& g) {
@@ -64,4 +64,4 @@ TEST(BoxMinimizer, BacksOffFromPointsItCannotEvaluate) {
 }
 
 }  // namespace
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize

@@ -1,5 +1,5 @@
 // The surrogate: interpolation, variance, the likelihood's gradient, recovery of anisotropy.
-#include "offline/tune/gaussian_process.h"
+#include "offline/optimize/gaussian_process.h"
 
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <stdexcept>
 
 #include "offline/common/counter_rng.h"
-#include "offline/tune/latin_hypercube.h"
-#include "tests/unit/tune/test_util.h"
+#include "offline/optimize/latin_hypercube.h"
+#include "tests/unit/optimize/test_util.h"
 
-namespace acas::offline::tune {
+namespace acas::offline::optimize {
 namespace {
 
 SearchSpace box(Eigen::Index d, double lo = 0.0, double hi = 1.0) {
@@ -190,4 +190,4 @@ TEST(GaussianProcess, BadInputsRaise) {
 }
 
 }  // namespace
-}  // namespace acas::offline::tune
+}  // namespace acas::offline::optimize
