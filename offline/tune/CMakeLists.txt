@@ -27,6 +27,7 @@ if(SQLite3_FOUND)
     gates.cc
     trial_export.cc
     report.cc
+    executor.cc
     executor_local.cc
     executor_slurm.cc)
   target_include_directories(acas_study PUBLIC ${PROJECT_SOURCE_DIR}

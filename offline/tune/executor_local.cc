@@ -124,30 +124,9 @@ class LocalExecutor final : public Executor {
 
 }  // namespace
 
-std::vector<std::string> task_command(const std::string& program,
-                                      const std::filesystem::path& study, const TaskId& task) {
-  return {program,
-          "tune",
-          "task",
-          "--study",
-          std::filesystem::absolute(study).string(),
-          "--trial",
-          std::to_string(task.trial),
-          "--seed",
-          std::to_string(task.seed_index)};
-}
-
 std::unique_ptr<Executor> make_local_executor(unsigned processes, const std::string& program,
                                               const std::filesystem::path& study) {
   return std::make_unique<LocalExecutor>(processes, program, study);
-}
-
-std::unique_ptr<Executor> make_executor(const ExecutorConfig& config, const std::string& program,
-                                        const std::filesystem::path& study) {
-  if (config.kind == ExecutorKind::kSlurm) {
-    return make_slurm_executor(config.slurm, config.threads_per_task, program, study);
-  }
-  return make_local_executor(config.processes, program, study);
 }
 
 }  // namespace acas::offline::tune

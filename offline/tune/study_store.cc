@@ -1,5 +1,7 @@
 #include "offline/tune/study_store.h"
 
+#include <sqlite3.h>
+
 #include <stdexcept>
 #include <utility>
 

@@ -5,8 +5,6 @@
 // `acas tune` commands that add trials write it, tasks never do.
 #pragma once
 
-#include <sqlite3.h>
-
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
@@ -16,6 +14,10 @@
 #include <vector>
 
 #include "offline/common/utc_time.h"
+
+// SQLite's connection, declared as <sqlite3.h> declares it, so that the store's users do not
+// include the library's header: only study_store.cc speaks SQL.
+struct sqlite3;
 
 namespace acas::offline::tune {
 
