@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "offline/common/atomic_file.h"
 #include "offline/export/signing_key.h"
@@ -41,6 +42,23 @@ std::string vector_text(const char* name, const Eigen::VectorXd& v) {
 
 nlohmann::json to_array(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+// One vector of a counterexample: printed on its own line, and under `key` in the JSON report.
+struct WitnessRow {
+  const char* label;
+  const char* symbol;
+  const char* key;
+  Eigen::VectorXd values;
+};
+
+void report_witness(const std::vector<WitnessRow>& rows, nlohmann::json& report) {
+  nlohmann::json witness;
+  for (const WitnessRow& row : rows) {
+    std::cout << row.label << vector_text(row.symbol, row.values) << "\n";
+    witness[row.key] = to_array(row.values);
+  }
+  report["counterexample"] = witness;
 }
 
 std::size_t constraint_count(const offline::verify::Property& p) {
@@ -109,14 +127,11 @@ void verify_float_model(const VerifyArgs& a) {
         x.cwiseProduct(model.input().range.cast<double>()) + model.input().mean.cast<double>();
     const Eigen::VectorXd reported_y =
         y.cwiseProduct(model.output().scale.cast<double>()) + model.output().offset.cast<double>();
-    std::cout << "counterexample, normalised: " << vector_text("X", x) << "\n"
-              << "counterexample, physical:   " << vector_text("x", physical_x) << "\n"
-              << "raw outputs there:          " << vector_text("Y", y) << "\n"
-              << "reported outputs there:     " << vector_text("y", reported_y) << "\n";
-    report["counterexample"] = {{"normalized_input", to_array(x)},
-                                {"physical_input", to_array(physical_x)},
-                                {"raw_output", to_array(y)},
-                                {"reported_output", to_array(reported_y)}};
+    report_witness({{"counterexample, normalised: ", "X", "normalized_input", x},
+                    {"counterexample, physical:   ", "x", "physical_input", physical_x},
+                    {"raw outputs there:          ", "Y", "raw_output", y},
+                    {"reported outputs there:     ", "y", "reported_output", reported_y}},
+                   report);
   }
   finish(a, r, report, "the plain evaluator");
 }
@@ -179,14 +194,11 @@ void verify_blob(const VerifyArgs& a) {
     const Eigen::VectorXd y = r.result.outputs.cast<double>();
     const Eigen::VectorXd physical_x = r.physical_input.cast<double>();
     const Eigen::VectorXd quantized = r.quantized_input.cast<double>();
-    std::cout << "counterexample, as stated: " << vector_text("X", x) << "\n"
-              << "counterexample, physical:  " << vector_text("x", physical_x) << "\n"
-              << "quantized by the engine:   " << vector_text("z", quantized) << "\n"
-              << "outputs there, as stated:  " << vector_text("Y", y) << "\n";
-    report["counterexample"] = {{"input", to_array(x)},
-                                {"physical_input", to_array(physical_x)},
-                                {"quantized_input", to_array(quantized)},
-                                {"output", to_array(y)}};
+    report_witness({{"counterexample, as stated: ", "X", "input", x},
+                    {"counterexample, physical:  ", "x", "physical_input", physical_x},
+                    {"quantized by the engine:   ", "z", "quantized_input", quantized},
+                    {"outputs there, as stated:  ", "Y", "output", y}},
+                   report);
   }
   finish(a, r.result, report, "the runtime engine on the verified blob");
 }
