@@ -32,10 +32,40 @@ metrics() { /usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1]))
 [ "$(metrics "${work}/float-model.json")" = "$(metrics "${work}/blob.json")" ] ||
   { echo "export_recipe_test: the .fmlp and its exported blob gave different metrics" >&2; exit 1; }
 # One spelling of the advisories: the manifest's output names are the DBC's Action values.
-dbc=$(dirname "$0")/../../schemas/acas.dbc
+dbc=$(dirname "$0")/../../schemas/acas.dbc  # the checkout's, beside this script
 "${acas}" blob inspect "${work}/policy.blob" | sed -n '/^{$/,/^}$/p' > "${work}/manifest.json"
 names=$(/usr/bin/python3 -c 'import json,sys; print(" ".join(json.load(open(sys.argv[1]))["model"]["output_names"]))' "${work}/manifest.json")
 dbc_names=$(grep -m1 '^VAL_ .* Action ' "${dbc}" | grep -o '"[^"]*"' | tr -d '"' | tr '\n' ' ' | sed 's/ $//')
 [ -n "${dbc_names}" ] && [ "${names}" = "${dbc_names}" ] ||
   { echo "export_recipe_test: manifest output_names '${names}' are not the DBC's '${dbc_names}'" >&2; exit 1; }
-echo "export_recipe_test: $(wc -l < "${work}/blob.csv") trace rows and the metrics are the same; output names as in the DBC"
+# acas verify of the blob's integer network, through the manifest's network_units: over a small
+# box of normalised inputs, Q_COC below 1e9 everywhere (so "Y_4 >= 1e9" holds) and above -1e9
+# (so "Y_4 <= 1e9" is violated, at an input the engine re-checks).
+box_property() {  # OP BOUND -> a VNN-LIB file on stdout
+  /usr/bin/python3 -c '
+import sys
+op, bound = sys.argv[1], sys.argv[2]
+print("\n".join(["(declare-const X_%d Real)" % i for i in range(25)] +
+                 ["(declare-const Y_%d Real)" % j for j in range(9)] +
+                 ["(assert (>= X_%d 0.0))\n(assert (<= X_%d 0.01))" % (i, i) for i in range(25)] +
+                 ["(assert (%s Y_4 %s))" % (op, bound)]))' "$1" "$2"
+}
+box_property '>=' 1e9 > "${work}/holds.vnnlib"
+box_property '<=' 1e9 > "${work}/violated.vnnlib"
+"${acas}" verify --model "${work}/policy.blob" --pubkey "${work}/signer.pub" \
+  --property "${work}/holds.vnnlib" --timeout 60 | tail -n 1 | grep -q '^holds' ||
+  { echo "export_recipe_test: acas verify of the blob did not prove Y_4 < 1e9" >&2; exit 1; }
+"${acas}" verify --model "${work}/policy.blob" --pubkey "${work}/signer.pub" \
+  --property "${work}/violated.vnnlib" --json "${work}/violated.json" | tail -n 1 |
+  grep -q '^violated (the counterexample above, re-checked by the runtime engine' ||
+  { echo "export_recipe_test: acas verify of the blob found no witness of Y_4 <= 1e9" >&2; exit 1; }
+/usr/bin/python3 -c 'import json,sys; c=json.load(open(sys.argv[1]))["counterexample"]; assert len(c["quantized_input"]) == 25 and len(c["output"]) == 9' "${work}/violated.json"
+# A blob sealed before network_units (the shipped one) is refused network units, with the way out.
+repo=$(dirname "$0")/../..
+if "${acas}" verify --model "${repo}/models/reference.blob" --pubkey "${repo}/models/reference.pub" \
+  --property "${work}/holds.vnnlib" 2> "${work}/refused.txt"; then
+  echo "export_recipe_test: network units were accepted for a blob without network_units" >&2; exit 1
+fi
+grep -q "records no network_units.*--physical" "${work}/refused.txt" ||
+  { echo "export_recipe_test: the refusal does not say why: $(cat "${work}/refused.txt")" >&2; exit 1; }
+echo "export_recipe_test: $(wc -l < "${work}/blob.csv") trace rows and the metrics are the same; output names as in the DBC; acas verify of the blob: holds and violated as they must"
