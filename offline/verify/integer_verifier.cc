@@ -70,11 +70,11 @@ class IntegerSearch {
 
   IntegerVerifyResult run() {
     const auto start = Clock::now();
-    const std::optional<Clock::time_point> deadline =
+    const Clock::time_point deadline =
         options_.timeout_seconds > 0.0
-            ? std::optional(start + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>(options_.timeout_seconds)))
-            : std::nullopt;
+            ? start + std::chrono::duration_cast<Clock::duration>(
+                          std::chrono::duration<double>(options_.timeout_seconds))
+            : Clock::time_point::max();
     std::vector<IntBox> pending;
     for (std::size_t r = 0; r < property_.regions.size(); ++r) {
       if (std::optional<IntBox> box = quantized_region(r)) {
@@ -83,7 +83,7 @@ class IntegerSearch {
     }
     bool timed_out = false;
     while (!pending.empty() && !found_) {
-      if (deadline && (boxes_ % 64) == 0 && Clock::now() > *deadline) {
+      if ((boxes_ % 64) == 0 && Clock::now() > deadline) {
         timed_out = true;
         break;
       }
