@@ -35,7 +35,7 @@ add_library(acas_blob STATIC
   core/blob/blob_loader.cc
   core/blob/signature.cc)
 target_include_directories(acas_blob PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(acas_blob PUBLIC acas_mlp acas_sodium)
+target_link_libraries(acas_blob PUBLIC acas_mlp acas_lookahead acas_sodium)
 acas_runtime_target(acas_blob)
 
 # --- advisory: the nine actions and the state the advisory logic carries between cycles ----------
@@ -48,6 +48,12 @@ add_library(acas_obs STATIC core/obs/observation.cc)
 target_include_directories(acas_obs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(acas_obs PUBLIC acas_advisory)
 acas_runtime_target(acas_obs)
+
+# --- lookahead: the intruder projected ahead, a second row for the multi-threat rule ------------
+add_library(acas_lookahead STATIC core/lookahead/lookahead.cc)
+target_include_directories(acas_lookahead PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(acas_lookahead PUBLIC acas_obs)
+acas_runtime_target(acas_lookahead)
 
 # --- can: the pure codec of schemas/acas.dbc (CRC-8, messages, rolling counter check) ------------
 # Header-only dependencies on obs (bus resolution), advisory, blob and mlp (enumerations carried).
@@ -74,7 +80,7 @@ acas_runtime_target(acas_threat)
 # --- fc: the flight core, free of I/O (modes, cycle, advisory and status frames) -----------------
 add_library(acas_fc STATIC core/fc/flight_core.cc)
 target_include_directories(acas_fc PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(acas_fc PUBLIC acas_tracks acas_threat acas_blob acas_obs acas_can)
+target_link_libraries(acas_fc PUBLIC acas_tracks acas_threat acas_blob acas_lookahead acas_can)
 acas_runtime_target(acas_fc)
 
 # --- platform/linux: CAN transports (SocketCAN, Unix socket pair), timerfd, epoll loop -----------

@@ -11,7 +11,9 @@
 
 #include "offline/common/parallel.h"
 #include "runtime/core/advisory/actions.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/obs/observation.h"
+#include "runtime/core/threat/multi_threat.h"
 
 namespace acas::offline {
 
@@ -19,18 +21,39 @@ namespace {
 
 constexpr std::size_t kFeatures = obs::kFeatureCount;
 
+// The advisory of each decision from its `rows` rows of Q-values, by the flight core's
+// multi-threat rule (one intruder's rows now and ahead, as the flight core lays them out).
+void choose_per_decision(std::span<const float> q, std::size_t decisions, std::size_t rows,
+                         mlp::OutputRule rule, std::span<std::uint8_t> actions) {
+  for (std::size_t d = 0; d < decisions; ++d) {
+    threat::Choice choice;
+    const threat::ThreatStatus status =
+        threat::choose(q.subspan(d * rows * advisory::kActionCount, rows * advisory::kActionCount),
+                       rows, rule, {}, choice);
+    if (status != threat::ThreatStatus::kOk) {
+      throw std::runtime_error(std::string("advisory choice failed: ") + threat::to_string(status));
+    }
+    actions[d] = choice.action;
+  }
+}
+
 // Flies encounters [begin, end) in lockstep: one batched decision per second for all that are
-// still in the air.
+// still in the air. With a look-ahead each encounter gives two rows, and the choice over them is
+// the flight core's.
 void fly_chunk(const std::vector<Encounter>& encounters, std::size_t begin, std::size_t end,
                Policy& policy, const FlyOptions& options, std::vector<EncounterOutcome>& out,
                std::vector<ActionTrace>* traces) {
   const std::size_t n = end - begin;
+  const std::uint8_t horizon = policy.lookahead_s();
+  const std::size_t rows = lookahead::rows_per_intruder(horizon);
   std::vector<EncounterRun> runs;
   runs.reserve(n);
   for (std::size_t i = begin; i < end; ++i) {
     runs.emplace_back(encounters[i], options.dynamics, options.nmac);
   }
-  std::vector<float> observations(n * kFeatures);
+  std::vector<float> observations(n * rows * kFeatures);
+  std::vector<std::uint8_t> row_actions(n * rows);
+  std::vector<float> q(rows > 1 ? n * rows * advisory::kActionCount : 0);
   std::vector<std::uint8_t> actions(n);
   std::vector<std::size_t> active;
   active.reserve(n);
@@ -38,15 +61,23 @@ void fly_chunk(const std::vector<Encounter>& encounters, std::size_t begin, std:
     active.clear();
     for (std::size_t k = 0; k < n; ++k) {
       if (!runs[k].done()) {
-        runs[k].observe(std::span(observations).subspan(active.size() * kFeatures, kFeatures));
+        runs[k].observe(
+            std::span(observations).subspan(active.size() * rows * kFeatures, rows * kFeatures),
+            horizon);
         active.push_back(k);
       }
     }
     if (active.empty()) {
       break;
     }
-    policy.decide(std::span(observations).first(active.size() * kFeatures), active.size(), actions,
-                  {});
+    const std::size_t batch = active.size() * rows;
+    if (rows == 1) {
+      policy.decide(std::span(observations).first(batch * kFeatures), batch, actions, {});
+    } else {
+      policy.decide(std::span(observations).first(batch * kFeatures), batch, row_actions,
+                    std::span(q).first(batch * advisory::kActionCount));
+      choose_per_decision(q, active.size(), rows, policy.rule(), actions);
+    }
     for (std::size_t j = 0; j < active.size(); ++j) {
       EncounterRun& run = runs[active[j]];
       const std::uint32_t t = run.state().time_s;
@@ -140,7 +171,8 @@ std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encou
   if (traces != nullptr) {
     traces->assign(encounters.size(), {});
   }
-  const std::size_t chunk = policy()->max_batch();
+  const std::unique_ptr<Policy> probe = policy();
+  const std::size_t chunk = probe->max_batch() / lookahead::rows_per_intruder(probe->lookahead_s());
   const std::size_t chunks = (encounters.size() + chunk - 1) / chunk;
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> finished{0};

@@ -8,6 +8,7 @@
 #include "runtime/core/advisory/actions.h"
 #include "runtime/core/blob/blob_loader.h"
 #include "runtime/core/config/capacities.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/obs/observation.h"
 #include "runtime/core/threat/multi_threat.h"
 
@@ -25,12 +26,19 @@ class Unequipped final : public Policy {
     std::fill(q.begin(), q.end(), 0.0F);
   }
   std::size_t max_batch() const override { return config::kMaxBatch; }
+  mlp::OutputRule rule() const override { return mlp::OutputRule::kArgMax; }
+  std::uint8_t lookahead_s() const override { return 0; }
   std::string describe() const override { return "unequipped (always COC)"; }
 };
 
+std::string with_lookahead(std::string what, std::uint8_t lookahead_s) {
+  return lookahead_s == 0 ? what : what + ", look-ahead " + std::to_string(lookahead_s) + " s";
+}
+
 class FloatPolicy final : public Policy {
  public:
-  explicit FloatPolicy(const FloatMlp& model) : model_(&model) {}
+  FloatPolicy(const FloatMlp& model, std::uint8_t lookahead_s)
+      : model_(&model), lookahead_s_(lookahead_s) {}
   void decide(std::span<const float> observations, std::size_t batch,
               std::span<std::uint8_t> actions, std::span<float> q) override {
     const auto n = static_cast<Eigen::Index>(batch);
@@ -45,10 +53,13 @@ class FloatPolicy final : public Policy {
     }
   }
   std::size_t max_batch() const override { return 1024; }
-  std::string describe() const override { return "float (Eigen)"; }
+  mlp::OutputRule rule() const override { return model_->rule(); }
+  std::uint8_t lookahead_s() const override { return lookahead_s_; }
+  std::string describe() const override { return with_lookahead("float (Eigen)", lookahead_s_); }
 
  private:
   const FloatMlp* model_;
+  std::uint8_t lookahead_s_;
 };
 
 // Shared by the quantized-model and blob policies: the engine as it flies, batched.
@@ -90,7 +101,8 @@ class EnginePolicy : public Policy {
 
 class Int8Policy final : public EnginePolicy {
  public:
-  Int8Policy(const QuantizedModel& model, const mlp::KernelOps& kernel) : kernel_(&kernel) {
+  Int8Policy(const QuantizedModel& model, const mlp::KernelOps& kernel, std::uint8_t lookahead_s)
+      : kernel_(&kernel), lookahead_s_(lookahead_s) {
     const mlp::ModelView view = model.view();
     arena_.resize(mlp::arena_bytes_needed(view, kernel));
     const mlp::EngineStatus status = engine_.init(view, kernel, arena_);
@@ -99,15 +111,19 @@ class Int8Policy final : public EnginePolicy {
                                mlp::to_string(status));
     }
   }
+  mlp::OutputRule rule() const override { return engine_.rule(); }
+  std::uint8_t lookahead_s() const override { return lookahead_s_; }
   std::string describe() const override {
-    return std::string(to_string(engine_.precision())) + " (runtime engine, kernel " +
-           mlp::to_string(kernel_->id) + ")";
+    return with_lookahead(std::string(to_string(engine_.precision())) +
+                              " (runtime engine, kernel " + mlp::to_string(kernel_->id) + ")",
+                          lookahead_s_);
   }
 
  private:
   mlp::Engine& engine() override { return engine_; }
   mlp::Engine engine_;
   const mlp::KernelOps* kernel_;
+  std::uint8_t lookahead_s_;
 };
 
 class BlobPolicy final : public EnginePolicy {
@@ -118,9 +134,12 @@ class BlobPolicy final : public EnginePolicy {
     check_observation_contract(engine().input_dim(), engine().output_dim(),
                                obs::kObservationVersion, "blob");
   }
+  mlp::OutputRule rule() const override { return armed_.loader->engine().rule(); }
+  std::uint8_t lookahead_s() const override { return armed_.loader->header().lookahead_s; }
   std::string describe() const override {
-    return std::string(to_string(armed_.loader->engine().precision())) +
-           " blob (runtime loader, kernel " + mlp::to_string(kernel_->id) + ")";
+    return with_lookahead(std::string(to_string(armed_.loader->engine().precision())) +
+                              " blob (runtime loader, kernel " + mlp::to_string(kernel_->id) + ")",
+                          lookahead_s());
   }
 
  private:
@@ -145,19 +164,32 @@ void check_observation_contract(std::size_t inputs, std::size_t outputs,
   }
 }
 
+void check_lookahead(std::uint8_t lookahead_s) {
+  if (lookahead_s > lookahead::kMaxHorizonS) {
+    throw std::invalid_argument("look-ahead " + std::to_string(lookahead_s) + " s is beyond the " +
+                                std::to_string(lookahead::kMaxHorizonS) +
+                                " s the flight code flies (schemas/blob.md, lookahead_s)");
+  }
+}
+
 PolicyFactory unequipped_policy() {
   return [] { return std::make_unique<Unequipped>(); };
 }
 
-PolicyFactory float_policy(const FloatMlp& model) {
+PolicyFactory float_policy(const FloatMlp& model, std::uint8_t lookahead_s) {
   check_observation_contract(static_cast<std::size_t>(model.input_dim()),
                              static_cast<std::size_t>(model.output_dim()),
                              model.observation_version(), "float model");
-  return [&model] { return std::make_unique<FloatPolicy>(model); };
+  check_lookahead(lookahead_s);
+  return [&model, lookahead_s] { return std::make_unique<FloatPolicy>(model, lookahead_s); };
 }
 
-PolicyFactory int8_policy(const QuantizedModel& model, const mlp::KernelOps& kernel) {
-  return [&model, &kernel] { return std::make_unique<Int8Policy>(model, kernel); };
+PolicyFactory int8_policy(const QuantizedModel& model, const mlp::KernelOps& kernel,
+                          std::uint8_t lookahead_s) {
+  check_lookahead(lookahead_s);
+  return [&model, &kernel, lookahead_s] {
+    return std::make_unique<Int8Policy>(model, kernel, lookahead_s);
+  };
 }
 
 PolicyFactory blob_policy(std::vector<std::uint8_t> blob, const blob::PublicKey& key,

@@ -29,6 +29,12 @@ class Policy {
                       std::span<std::uint8_t> actions, std::span<float> q) = 0;
   // Largest batch decide() takes at once.
   virtual std::size_t max_batch() const = 0;
+  // How the advisory is read off a row (argmax of Q-values, argmin of costs).
+  virtual mlp::OutputRule rule() const = 0;
+  // The look-ahead horizon this policy flies with (runtime/core/lookahead), s; 0: none. The
+  // evaluator then builds rows_per_intruder rows per decision and chooses over them with the
+  // flight core's multi-threat rule.
+  virtual std::uint8_t lookahead_s() const = 0;
   virtual std::string describe() const = 0;
 };
 
@@ -37,18 +43,23 @@ using PolicyFactory = std::function<std::unique_ptr<Policy>()>;
 // Never alerts: P(NMAC) of this policy is the unequipped rate the risk ratio divides by.
 PolicyFactory unequipped_policy();
 
-// The float network through Eigen. The model must outlive the policies.
-PolicyFactory float_policy(const FloatMlp& model);
+// The float network through Eigen, flown with look-ahead `lookahead_s`. The model must outlive
+// the policies.
+PolicyFactory float_policy(const FloatMlp& model, std::uint8_t lookahead_s = 0);
 
-// The int8 network through the runtime engine on `kernel`. The quantized model must outlive the
-// policies.
-PolicyFactory int8_policy(const QuantizedModel& model, const mlp::KernelOps& kernel);
+// The int8 network through the runtime engine on `kernel`, flown with look-ahead `lookahead_s`
+// (what a blob exported with it flies). The quantized model must outlive the policies.
+PolicyFactory int8_policy(const QuantizedModel& model, const mlp::KernelOps& kernel,
+                          std::uint8_t lookahead_s = 0);
 
 // A signed blob, verified and armed through the runtime loader (golden vectors included) in each
-// policy instance, exactly as the flight computer loads it. Throws std::runtime_error with the
-// loader's status if it refuses the blob.
+// policy instance, exactly as the flight computer loads it, and flown with the look-ahead its
+// header carries. Throws std::runtime_error with the loader's status if it refuses the blob.
 PolicyFactory blob_policy(std::vector<std::uint8_t> blob, const blob::PublicKey& key,
                           const mlp::KernelOps& kernel);
+
+// Throws std::invalid_argument for a look-ahead horizon beyond lookahead::kMaxHorizonS.
+void check_lookahead(std::uint8_t lookahead_s);
 
 // Checks a network against the observation contract: input width, output width, observation
 // version. Throws std::runtime_error naming `source` and the mismatch.

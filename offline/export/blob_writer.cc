@@ -75,11 +75,13 @@ std::vector<std::uint8_t> write_blob(const BlobContents& contents, const Signing
   header.input_scale = model.input_scale;
   header.key_id = blob::key_id(key.public_key);
   header.precision = static_cast<std::uint8_t>(model.precision);
+  header.lookahead_s = contents.lookahead_s;
 
   std::array<std::uint8_t, blob::kHeaderBytes> probe{};
   blob::encode_header(header, probe);
   if (const auto status = blob::check_header(header, probe); status != blob::BlobStatus::kOk) {
-    throw std::invalid_argument(std::string("model does not fit blob format v2: ") +
+    throw std::invalid_argument("model does not fit blob format v" +
+                                std::to_string(blob::kFormatVersion) + ": " +
                                 blob::to_string(status));
   }
   const blob::Layout layout = blob::compute_layout(header);

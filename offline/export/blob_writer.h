@@ -1,4 +1,5 @@
-// Serialises a quantized network into a signed weight blob, format v1 (schemas/blob.md). The
+// Serialises a quantized network into a signed weight blob, format blob::kFormatVersion
+// (schemas/blob.md). The
 // golden outputs are computed by the runtime engine itself on the reference kernel, so the blob
 // pins exactly what the flight code must reproduce.
 #pragma once
@@ -16,6 +17,7 @@ struct BlobContents {
   const QuantizedModel* model = nullptr;
   std::vector<float> golden_inputs;  // golden_count x input_dim, physical units
   std::string manifest_json;         // provenance, stored verbatim
+  std::uint8_t lookahead_s = 0;      // the header's look-ahead horizon (runtime/core/lookahead)
 };
 
 std::vector<std::uint8_t> write_blob(const BlobContents& contents, const SigningKey& key);

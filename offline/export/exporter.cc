@@ -127,6 +127,7 @@ PreparedExport prepare_export(const FloatMlp& model, const Calibration& calibrat
 ExportResult seal_export(const FloatMlp& model, const PreparedExport& prepared,
                          const Calibration& calibration, const SigningKey& key,
                          const ExportSettings& settings) {
+  check_lookahead(settings.lookahead_s);
   ExportResult result;
   result.report = prepared.report;
   result.precision = prepared.quantized.precision;
@@ -152,11 +153,13 @@ ExportResult seal_export(const FloatMlp& model, const PreparedExport& prepared,
         // reported outputs no longer show: properties stated in them (VNN-LIB's normalised inputs
         // and raw outputs) reach the engine through these (acas verify of a blob).
         {"network_units", network_units(model)},
-        {"observation_version", model.observation_version()}}},
+        {"observation_version", model.observation_version()},
+        {"lookahead_s", settings.lookahead_s}}},
       {"quantization", prepared.quantization},
       {"golden", {{"count", result.golden}, {"from", "first rows of the check set"}}}};
   result.manifest.update(settings.provenance);
   contents.manifest_json = result.manifest.dump();
+  contents.lookahead_s = settings.lookahead_s;
   result.blob = write_blob(contents, key);
   return result;
 }

@@ -47,6 +47,8 @@ struct ExportSettings {
   std::string precision = "auto";          // auto | int8 | int16 (QuantizeOptions::precision)
   std::size_t golden = 8;                  // golden vectors, the first rows of the check set
   const mlp::KernelOps* kernel = nullptr;  // for the report; null: this CPU's best
+  // The look-ahead horizon the blob flies with, s (0: none; at most lookahead::kMaxHorizonS).
+  std::uint8_t lookahead_s = 0;
   // Merged into the manifest (toolchain, source model, training run...).
   nlohmann::json provenance = nlohmann::json::object();
 };
@@ -74,7 +76,8 @@ PreparedExport prepare_export(const FloatMlp& model, const Calibration& calibrat
                               const ExportSettings& settings);
 
 // The blob of a prepared network: golden vectors (the first rows of the check set), manifest
-// (settings.provenance merged in), signature. Deterministic but for what provenance holds.
+// (settings.provenance merged in), signature. Deterministic but for what provenance holds. Throws
+// std::invalid_argument for a look-ahead beyond what the flight code flies (check_lookahead).
 ExportResult seal_export(const FloatMlp& model, const PreparedExport& prepared,
                          const Calibration& calibration, const SigningKey& key,
                          const ExportSettings& settings);

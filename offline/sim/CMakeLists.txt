@@ -10,6 +10,6 @@ add_library(acas_sim STATIC
   uniform_generator.cc
   config_json.cc)
 target_include_directories(acas_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(acas_sim PUBLIC acas_obs acas_advisory acas_model acas_offline_common
+target_link_libraries(acas_sim PUBLIC acas_lookahead acas_advisory acas_model acas_offline_common
   nlohmann_json::nlohmann_json)
 acas_project_target(acas_sim)

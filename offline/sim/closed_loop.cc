@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "runtime/core/lookahead/lookahead.h"
+
 namespace acas::offline {
 
 namespace {
@@ -46,9 +48,9 @@ obs::IntruderTrack EncounterRun::intruder_bus() const {
   return obs::to_bus(track);
 }
 
-void EncounterRun::observe(std::span<float> out) const {
+void EncounterRun::observe(std::span<float> out, std::uint8_t lookahead_s) const {
   const obs::ObsStatus status =
-      obs::build_observation(ownship_bus(), intruder_bus(), state_.advisory, out);
+      lookahead::build_rows(ownship_bus(), intruder_bus(), state_.advisory, lookahead_s, out);
   if (status != obs::ObsStatus::kOk) {
     throw std::runtime_error("encounter " + std::to_string(encounter_->id) +
                              " at t = " + std::to_string(state_.time_s) +

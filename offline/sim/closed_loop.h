@@ -56,9 +56,11 @@ class EncounterRun {
   // What the flight computer receives now, at bus resolution (schemas/observation.md).
   obs::OwnshipState ownship_bus() const;
   obs::IntruderTrack intruder_bus() const;
-  // The observation the network sees now. Throws std::runtime_error if the state is outside the
-  // observation's valid range (a diverged simulation, not something a policy can cause).
-  void observe(std::span<float> out) const;
+  // The observation the network sees now and, with a look-ahead horizon, the one of the intruder
+  // projected ahead after it (lookahead::build_rows, as the flight core builds them). Throws
+  // std::runtime_error if the state is outside the observation's valid range (a diverged
+  // simulation, not something a policy can cause).
+  void observe(std::span<float> out, std::uint8_t lookahead_s = 0) const;
 
   // Issues `action` (0..8) for this second and flies it. Must not be called once done().
   StepResult step(std::uint8_t action);

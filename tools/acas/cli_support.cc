@@ -1,5 +1,6 @@
 #include "tools/acas/cli_support.h"
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <iomanip>
@@ -11,6 +12,7 @@
 #include "offline/common/provenance_path.h"
 #include "offline/export/signing_key.h"
 #include "offline/model/float_model_file.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "tools/acas/build_info.h"
 
@@ -35,13 +37,18 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
   const mlp::KernelOps& kernel = choose_kernel(source.kernel);
   const std::vector<std::uint8_t> bytes = offline::read_file(source.model);
   auto loaded = std::make_unique<LoadedPolicy>();
+  if (source.lookahead_s < -1 || source.lookahead_s > lookahead::kMaxHorizonS) {
+    throw std::invalid_argument("--lookahead " + std::to_string(source.lookahead_s) +
+                                " is outside 0.." + std::to_string(lookahead::kMaxHorizonS) + " s");
+  }
+  const auto horizon = static_cast<std::uint8_t>(std::max(source.lookahead_s, 0));
   if (offline::has_float_model_magic(bytes)) {
     loaded->float_model = offline::load_float_model(source.model);
     const offline::FloatMlp& model = loaded->float_model;
     offline::check_observation_contract(static_cast<std::size_t>(model.input_dim()),
                                         static_cast<std::size_t>(model.output_dim()),
                                         model.observation_version(), source.model);
-    loaded->policy = offline::float_policy(model);
+    loaded->policy = offline::float_policy(model, horizon);
     if (source.float_model_as_float) {
       loaded->description = {{"path", "float"}, {"model", source.model}};
     } else {
@@ -54,7 +61,7 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
       settings.kernel = &kernel;
       offline::PreparedExport prepared = offline::prepare_export(model, c, settings);
       loaded->quantized = std::move(prepared.quantized);
-      loaded->policy = offline::int8_policy(loaded->quantized, kernel);
+      loaded->policy = offline::int8_policy(loaded->quantized, kernel, horizon);
       loaded->description = {{"path", offline::to_string(loaded->quantized.precision)},
                              {"quantized_from", source.model},
                              {"quantization", prepared.quantization}};
@@ -68,8 +75,16 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(source.model + ": " + e.what());
     }
+    const std::uint8_t own = loaded->policy()->lookahead_s();
+    if (source.lookahead_s >= 0 && source.lookahead_s != own) {
+      throw std::invalid_argument(source.model + " flies with a look-ahead of " +
+                                  std::to_string(own) + " s (its header), not " +
+                                  std::to_string(source.lookahead_s) +
+                                  " s: export the model with --lookahead to fly another");
+    }
     loaded->description = {{"path", "int8"}, {"blob", source.model}};
   }
+  loaded->description["lookahead_s"] = loaded->policy()->lookahead_s();
   if (loaded->description["path"] != "float") {
     loaded->description["kernel"] = mlp::to_string(kernel.id);
   }

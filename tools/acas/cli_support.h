@@ -39,6 +39,9 @@ struct PolicySource {
   std::string model, pubkey, kernel;
   std::string calibration_name;       // the calibration encounters, as the manifest would name them
   bool float_model_as_float = false;  // a blob is int8 whatever this says
+  // Look-ahead horizon, s (runtime/core/lookahead). A float model flies with this one (-1: none);
+  // a blob flies with its header's, and another asked for here is refused.
+  int lookahead_s = -1;
 };
 struct LoadedPolicy {
   offline::FloatMlp float_model;

@@ -27,6 +27,7 @@ struct EvalArgs {
   bool use_float = false;
   bool open_loop = false;
   unsigned threads = 0;
+  int lookahead_s = -1;
   std::vector<double> targets, weights;
   std::string calibration_set;  // empty: the evaluated set
   std::size_t calibration_encounters = 250;
@@ -84,7 +85,8 @@ void run_eval(const EvalArgs& a) {
                    .pubkey = a.pubkey,
                    .kernel = a.kernel,
                    .calibration_name = calibration_name,
-                   .float_model_as_float = a.use_float},
+                   .float_model_as_float = a.use_float,
+                   .lookahead_s = a.lookahead_s},
                   a.calibration_set.empty() ? set.encounters : calibration_set.encounters,
                   calibration_options, a.calibration_encounters);
   if (loaded->description.contains("quantization")) {
@@ -174,6 +176,9 @@ void add_eval_command(CLI::App& app) {
                   "--calibration-random / 40)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--kernel", a->kernel, "int8 kernel (default: the fastest this CPU runs)");
+  cmd->add_option("--lookahead", a->lookahead_s,
+                  "Look-ahead horizon, s, a float model flies with (0: none, the default); a blob "
+                  "flies with its own (acas export --lookahead)");
   cmd->add_option("--threads", a->threads, "Threads (0: all)");
   cmd->add_option("--targets", a->targets, "Score targets P(NMAC) P(Alert) P(Reversal)")
       ->expected(3);

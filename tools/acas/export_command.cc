@@ -17,6 +17,7 @@
 #include "offline/sim/encounter_file.h"
 #include "runtime/core/blob/blob_format.h"
 #include "runtime/core/blob/blob_loader.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "tools/acas/blob_proof.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
@@ -38,6 +39,7 @@ struct ExportArgs {
   std::size_t golden = 8;
   std::uint64_t seed = 1;
   double percentile = 99.99;
+  unsigned lookahead_s = 0;  // the blob's look-ahead horizon (runtime/core/lookahead)
   // From a study: the trial, a seed index (-1: the one the study counts), gate overrides.
   std::string study;
   std::int64_t trial = 0;
@@ -66,6 +68,7 @@ offline::ExportSettings export_settings(const ExportArgs& a, const mlp::KernelOp
   settings.precision = a.precision;
   settings.golden = a.golden;
   settings.kernel = &kernel;
+  settings.lookahead_s = static_cast<std::uint8_t>(a.lookahead_s);
   settings.provenance = std::move(provenance);
   return settings;
 }
@@ -297,6 +300,10 @@ void add_export_command(CLI::App& app) {
                   "quantizer's validation inputs, else int16), int8 or int16")
       ->check(CLI::IsMember({"auto", "int8", "int16"}));
   cmd->add_option("--kernel", a->kernel, "Kernel for the report (default: fastest)");
+  cmd->add_option("--lookahead", a->lookahead_s,
+                  "Look-ahead horizon, s, the blob flies with: the network also judges each "
+                  "intruder projected this far ahead on straight lines (0: none, the default)")
+      ->check(CLI::Range(0U, static_cast<unsigned>(lookahead::kMaxHorizonS)));
   cmd->add_option("--property", a->properties,
                   "VNN-LIB property over normalised inputs and raw outputs (VNN-COMP's units), "
                   "decided on the blob's integer network: violated blocks the export, and the "

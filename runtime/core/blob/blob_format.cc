@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/mlp/model_view.h"
 
 namespace acas::blob {
@@ -20,7 +21,8 @@ constexpr std::size_t kOffDims = 24;
 constexpr std::size_t kOffInputScale = kOffDims + 2 * (config::kMaxLayers + 1);  // 42
 constexpr std::size_t kOffKeyId = kOffInputScale + 4;                            // 46
 constexpr std::size_t kOffPrecision = kOffKeyId + kKeyIdBytes;                   // 54
-constexpr std::size_t kOffReserved = kOffPrecision + 1;                          // 55
+constexpr std::size_t kOffLookahead = kOffPrecision + 1;                         // 55
+constexpr std::size_t kOffReserved = kOffLookahead + 1;                          // 56
 static_assert(kOffReserved <= kHeaderBytes);
 
 template <typename T>
@@ -57,6 +59,7 @@ void encode_header(const Header& header, std::span<std::uint8_t, kHeaderBytes> o
   put(out, kOffInputScale, header.input_scale);
   std::memcpy(out.data() + kOffKeyId, header.key_id.data(), kKeyIdBytes);
   put(out, kOffPrecision, header.precision);
+  put(out, kOffLookahead, header.lookahead_s);
 }
 
 Header decode_header(std::span<const std::uint8_t, kHeaderBytes> bytes) {
@@ -74,6 +77,7 @@ Header decode_header(std::span<const std::uint8_t, kHeaderBytes> bytes) {
   h.input_scale = get<float>(bytes, kOffInputScale);
   std::memcpy(h.key_id.data(), bytes.data() + kOffKeyId, kKeyIdBytes);
   h.precision = get<std::uint8_t>(bytes, kOffPrecision);
+  h.lookahead_s = get<std::uint8_t>(bytes, kOffLookahead);
   return h;
 }
 
@@ -91,6 +95,11 @@ BlobStatus check_header(const Header& header, std::span<const std::uint8_t, kHea
                                    ? static_cast<std::uint8_t>(mlp::Precision::kInt16)
                                    : static_cast<std::uint8_t>(mlp::Precision::kInt8);
   if (header.precision > highest) {
+    return BlobStatus::kBadHeader;
+  }
+  // Before v3 the look-ahead byte was reserved, so zero.
+  const std::uint8_t longest = header.format_version >= 3 ? lookahead::kMaxHorizonS : 0;
+  if (header.lookahead_s > longest) {
     return BlobStatus::kBadHeader;
   }
   if (header.num_layers == 0 || header.num_layers > config::kMaxLayers) {

@@ -20,8 +20,9 @@ static_assert(std::endian::native == std::endian::little,
               "the blob is little-endian and is read in place");
 
 inline constexpr std::array<std::uint8_t, 8> kMagic = {'A', 'C', 'A', 'S', 'B', 'L', 'O', 'B'};
-// v2 added the precision byte (v1's first reserved byte, zero there: a v1 blob is kInt8).
-inline constexpr std::uint16_t kFormatVersion = 2;
+// v2 added the precision byte (v1's first reserved byte, zero there: a v1 blob is kInt8); v3 the
+// look-ahead horizon (v2's first reserved byte, zero there: no look-ahead).
+inline constexpr std::uint16_t kFormatVersion = 3;
 inline constexpr std::uint16_t kOldestFormatVersion = 1;
 inline bool format_version_supported(std::uint16_t version) {
   return version >= kOldestFormatVersion && version <= kFormatVersion;
@@ -49,7 +50,8 @@ struct Header {
       dims{};  // input width, then each layer's outputs
   float input_scale = 0.0F;
   KeyId key_id{};
-  std::uint8_t precision = 0;  // mlp::Precision; v2 only (0 in v1)
+  std::uint8_t precision = 0;    // mlp::Precision; v2 on (0 in v1)
+  std::uint8_t lookahead_s = 0;  // look-ahead horizon, 0: none (core/lookahead); v3 on (0 before)
 };
 
 void encode_header(const Header& header, std::span<std::uint8_t, kHeaderBytes> out);

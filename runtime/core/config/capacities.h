@@ -14,7 +14,11 @@ inline constexpr std::size_t kMaxBatch = 64;   // inputs per inference call (int
 
 // Intruder tracks the flight computer holds at once; all of them go through one batched inference.
 inline constexpr std::size_t kMaxIntruders = 32;
-static_assert(kMaxIntruders <= kMaxBatch, "one inference call must hold every tracked intruder");
+// Network rows per intruder and cycle: the track now and, when the blob carries a look-ahead
+// horizon, the track projected ahead (core/lookahead).
+inline constexpr std::size_t kMaxRowsPerIntruder = 2;
+static_assert(kMaxIntruders * kMaxRowsPerIntruder <= kMaxBatch,
+              "one inference call must hold every row of every tracked intruder");
 
 // Weight blob limits.
 inline constexpr std::size_t kMaxGoldenVectors = 16;

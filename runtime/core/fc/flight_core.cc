@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "runtime/core/can/codec.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/threat/multi_threat.h"
 #include "runtime/core/tracks/frame_check.h"
 
@@ -297,24 +298,29 @@ std::span<const can::Frame> FlightCore::run_cycle() {
 
 bool FlightCore::advise() {
   const std::size_t n = s_.threat_count;
+  const std::uint8_t horizon = loader_.header().lookahead_s;
+  const std::size_t per_intruder = lookahead::rows_per_intruder(horizon);
+  const std::size_t rows = n * per_intruder;
+  const std::size_t row_floats = per_intruder * kFeatures;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::span<float> row = std::span(observations_).subspan(i * kFeatures, kFeatures);
-    if (obs::build_observation(s_.ownship.state, threats_[i].state, s_.advisory, row) !=
+    const std::span<float> out = std::span(observations_).subspan(i * row_floats, row_floats);
+    if (lookahead::build_rows(s_.ownship.state, threats_[i].state, s_.advisory, horizon, out) !=
         obs::ObsStatus::kOk) {
       return false;
     }
   }
   mlp::Engine& engine = loader_.engine();
-  const std::span<float> q = std::span(q_).first(n * kActions);
-  if (engine.infer(std::span(observations_).first(n * kFeatures), n, q) != mlp::EngineStatus::kOk) {
+  const std::span<float> q = std::span(q_).first(rows * kActions);
+  if (engine.infer(std::span(observations_).first(rows * kFeatures), rows, q) !=
+      mlp::EngineStatus::kOk) {
     return false;
   }
   threat::Choice choice;
-  if (threat::choose(q, n, engine.rule(), combined_, choice) != threat::ThreatStatus::kOk) {
+  if (threat::choose(q, rows, engine.rule(), combined_, choice) != threat::ThreatStatus::kOk) {
     return false;
   }
   s_.last.action = choice.action;
-  s_.last.threat_id = threats_[choice.threat].id;
+  s_.last.threat_id = threats_[choice.threat / per_intruder].id;
   s_.last.threats = static_cast<std::uint8_t>(n);
   return true;
 }

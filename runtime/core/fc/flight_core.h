@@ -162,7 +162,8 @@ class FlightCore {
   void begin_cycle();
   void note_events(std::size_t dropped);
   void assess();  // mode and reason from what is known now
-  // Observations, one batched inference, the multi-threat rule; false on any refusal.
+  // Observations (with the blob's look-ahead, two rows per intruder), one batched inference, the
+  // multi-threat rule over all rows; false on any refusal.
   bool advise();
   void emit_advisory();
   void emit_qvalues();
@@ -184,8 +185,9 @@ class FlightCore {
   State s_;
   // Per-cycle scratch, rewritten by every cycle.
   std::array<tracks::UsableTrack, config::kMaxIntruders> threats_{};
-  std::array<float, config::kMaxIntruders * obs::kFeatureCount> observations_{};
-  std::array<float, config::kMaxIntruders * advisory::kActionCount> q_{};
+  static constexpr std::size_t kMaxRows = config::kMaxIntruders * config::kMaxRowsPerIntruder;
+  std::array<float, kMaxRows * obs::kFeatureCount> observations_{};
+  std::array<float, kMaxRows * advisory::kActionCount> q_{};
   std::array<float, advisory::kActionCount> combined_{};
   std::array<can::Frame, kMaxAdvisoryFrames> advisory_frames_{};
   std::size_t advisory_frame_count_ = 0;

@@ -14,6 +14,7 @@
 #include "offline/export/blob_writer.h"
 #include "offline/export/signing_key.h"
 #include "runtime/core/blob/crc32c.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "tools/harness/random_network.h"
 
@@ -22,8 +23,8 @@ namespace {
 
 using offline::SigningKey;
 
-// Every test runs on a format v2 blob of each precision; the v1 blob committed under tests/data
-// is checked at the end.
+// Every test runs on a blob of the current format in each precision; the v1 and v2 blobs committed
+// under tests/data are checked at the end.
 class BlobLoaderTest : public ::testing::TestWithParam<mlp::Precision> {
  protected:
   bool wide() const { return GetParam() == mlp::Precision::kInt16; }
@@ -146,7 +147,7 @@ TEST_P(BlobLoaderTest, EnvelopeErrorsHaveTheirOwnStatus) {
   EXPECT_EQ(load(bytes), BlobStatus::kBadMagic);
   bytes = blob_;
   Header h = header_of(bytes);
-  h.format_version = 3;
+  h.format_version = kFormatVersion + 1;
   put_header(bytes, h);
   EXPECT_EQ(load(bytes), BlobStatus::kUnsupportedVersion);
   h.format_version = 0;
@@ -214,6 +215,18 @@ TEST_P(BlobLoaderTest, SignedButIllFormedBlobsAreRefused) {
               put_header(b, h);
             }),
             BlobStatus::kBadHeader);
+  EXPECT_EQ(resealed([&](auto& b) {
+              Header h = header_of(b);
+              h.lookahead_s = lookahead::kMaxHorizonS + 1;
+              put_header(b, h);
+            }),
+            BlobStatus::kBadHeader);
+  EXPECT_EQ(resealed([&](auto& b) {
+              Header h = header_of(b);
+              h.lookahead_s = lookahead::kMaxHorizonS;
+              put_header(b, h);
+            }),
+            BlobStatus::kOk);
   EXPECT_EQ(resealed([&](auto& b) {
               // -128 (int8) or -32768 (int16, the high byte of the little-endian weight) breaks
               // the kernels' bound.
@@ -285,18 +298,20 @@ INSTANTIATE_TEST_SUITE_P(Precisions, BlobLoaderTest,
                                                                                    : "int8");
                          });
 
-// A format v1 blob (the shipped reference model before v2, committed with its public key) still
-// verifies, loads and reproduces its golden vectors on every kernel; v1 cannot name a precision.
-TEST(BlobFormatV1, CommittedBlobStillVerifiesAndLoads) {
+// A committed blob of an older format version still verifies, loads and reproduces its golden
+// vectors on every kernel; the byte the next version gave a meaning is reserved there, and a blob
+// that sets it is refused. `ours` is the field's header byte.
+void expect_older_blob_loads(const std::string& name, std::uint16_t version,
+                             mlp::Precision precision, std::size_t ours) {
   const std::filesystem::path dir = std::filesystem::path(ACAS_TEST_DATA_DIR) / "blob";
-  const std::vector<std::uint8_t> bytes = offline::read_file(dir / "v1-reference.blob");
+  const std::vector<std::uint8_t> bytes = offline::read_file(dir / (name + ".blob"));
   TrustedKeys trusted;
-  trusted.keys[0] = offline::read_public_key(dir / "v1-reference.pub");
+  trusted.keys[0] = offline::read_public_key(dir / (name + ".pub"));
   trusted.count = 1;
   BlobInfo info;
   ASSERT_EQ(peek(bytes, &info), BlobStatus::kOk);
-  EXPECT_EQ(info.header.format_version, 1);
-  EXPECT_EQ(info.header.precision, 0);
+  EXPECT_EQ(info.header.format_version, version);
+  EXPECT_EQ(info.header.lookahead_s, 0);
   std::vector<std::byte> arena(config::kArenaBytes);
   for (std::size_t k = 0; k < mlp::kKernelCount; ++k) {
     const mlp::KernelOps* ops = mlp::kernel_ops(static_cast<mlp::KernelId>(k));
@@ -306,21 +321,31 @@ TEST(BlobFormatV1, CommittedBlobStillVerifiesAndLoads) {
     Loader loader;
     EXPECT_EQ(loader.load(bytes, trusted, kAnyObservation, *ops, arena), BlobStatus::kOk)
         << mlp::to_string(ops->id);
-    EXPECT_EQ(loader.engine().precision(), mlp::Precision::kInt8);
+    EXPECT_EQ(loader.engine().precision(), precision);
   }
   // Re-signed under a key of the test's own, which the header must then name.
-  std::vector<std::uint8_t> v1_with_precision = bytes;
+  std::vector<std::uint8_t> with_newer_field = bytes;
   const offline::SigningKey resigner = offline::generate_signing_key();
   Header h = info.header;
   h.key_id = key_id(resigner.public_key);
-  encode_header(h, std::span<std::uint8_t, kHeaderBytes>(v1_with_precision.data(), kHeaderBytes));
-  v1_with_precision[54] = 1;  // the precision byte of v2, reserved in v1
-  offline::seal_blob(v1_with_precision, resigner);
+  encode_header(h, std::span<std::uint8_t, kHeaderBytes>(with_newer_field.data(), kHeaderBytes));
+  with_newer_field[ours] = 1;
+  offline::seal_blob(with_newer_field, resigner);
   trusted.keys[0] = resigner.public_key;
   Loader loader;
-  EXPECT_EQ(loader.load(v1_with_precision, trusted, kAnyObservation,
+  EXPECT_EQ(loader.load(with_newer_field, trusted, kAnyObservation,
                         *mlp::kernel_ops(mlp::KernelId::kReference), arena),
             BlobStatus::kBadHeader);
+}
+
+// The shipped reference model before v2: v1 cannot name a precision (v2's byte 54).
+TEST(BlobFormatV1, CommittedBlobStillVerifiesAndLoads) {
+  expect_older_blob_loads("v1-reference", 1, mlp::Precision::kInt8, 54);
+}
+
+// The end-to-end fixture's blob before v3: v2 cannot carry a look-ahead (v3's byte 55).
+TEST(BlobFormatV2, CommittedBlobStillVerifiesAndLoads) {
+  expect_older_blob_loads("v2-small-int16", 2, mlp::Precision::kInt16, 55);
 }
 
 TEST(BlobStatusNames, EveryStatusHasItsOwnName) {

@@ -57,7 +57,7 @@ offline::QuantizedModel observation_network(const std::vector<std::uint16_t>& hi
   return model;
 }
 
-TestBlob make_blob(const offline::QuantizedModel& model) {
+TestBlob make_blob(const offline::QuantizedModel& model, std::uint8_t lookahead_s) {
   TestBlob blob;
   blob.key = offline::generate_signing_key();
   blob.trusted.keys[0] = blob.key.public_key;
@@ -74,6 +74,7 @@ TestBlob make_blob(const offline::QuantizedModel& model) {
             obs::ObsStatus::kOk);
   contents.golden_inputs = golden;
   contents.manifest_json = R"({"test":"flight core"})";
+  contents.lookahead_s = lookahead_s;
   blob.bytes = offline::write_blob(contents, blob.key);
   return blob;
 }

@@ -38,7 +38,8 @@ struct TestBlob {
   blob::TrustedKeys trusted;
   std::vector<std::uint8_t> bytes;
 };
-TestBlob make_blob(const offline::QuantizedModel& model);
+// Signed under a fresh key, flying with look-ahead `lookahead_s` (runtime/core/lookahead).
+TestBlob make_blob(const offline::QuantizedModel& model, std::uint8_t lookahead_s = 0);
 
 const mlp::KernelOps& best_kernel();
 

@@ -10,6 +10,7 @@
 
 #include "offline/export/blob_writer.h"
 #include "runtime/core/can/codec.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/threat/multi_threat.h"
 #include "tests/unit/runtime/core/fc/fc_test_support.h"
 #include "tools/harness/random_network.h"
@@ -323,8 +324,9 @@ TEST_F(FlightCoreTest, ResetStartsANewScenarioAsAFreshUnitWould) {
 
 // The core's answer for the given threats against the engine run directly on the same
 // observations, under the multi-threat rule.
+// Without a look-ahead, one row per track; with one, each track's rows now and ahead
+// (runtime/core/lookahead), all under the one rule, and the threat named is the track of the row.
 TEST_F(FlightCoreTest, AdvisoryAndQValuesAreTheEnginesUnderTheMultiThreatRule) {
-  armed_with_ownship();
   mlp::Engine engine;
   std::vector<std::byte> arena(config::kArenaBytes);
   ASSERT_EQ(engine.init(model_.view(), testing::best_kernel(), arena), mlp::EngineStatus::kOk);
@@ -332,47 +334,62 @@ TEST_F(FlightCoreTest, AdvisoryAndQValuesAreTheEnginesUnderTheMultiThreatRule) {
       {30, testing::head_on_intruder(4000.0F, 100.0F)},
       {2, {-3000.0F, 2500.0F, -50.0F, 120.0F, -90.0F, 8.0F}},
       {17, testing::head_on_intruder(1500.0F, -20.0F)}};
-  advisory::AdvisoryState state;
-  std::size_t alerts = 0;
-  for (std::uint32_t k = 1; k <= 20; ++k) {
-    feed(sender_.ownship(testing::cruising_ownship()));
-    for (std::size_t i = 0; i < threats.size(); ++i) {
-      obs::IntruderTrack t = threats[i].second;
-      t.rel_north -= 200.0F * static_cast<float>(k);
-      feed_track(threats[i].first, t);
-    }
-    // The core batches its tracks by id: 2, 17, 30.
-    const std::array<std::size_t, 3> order = {1, 2, 0};
-    std::vector<float> observations(3 * obs::kFeatureCount);
-    for (std::size_t r = 0; r < 3; ++r) {
-      obs::IntruderTrack t = threats[order[r]].second;
-      t.rel_north -= 200.0F * static_cast<float>(k);
-      ASSERT_EQ(obs::build_observation(
-                    obs::to_bus(testing::cruising_ownship()), obs::to_bus(t), state,
-                    std::span(observations).subspan(r * obs::kFeatureCount, obs::kFeatureCount)),
-                obs::ObsStatus::kOk);
-    }
-    std::vector<float> q(3 * advisory::kActionCount);
-    ASSERT_EQ(engine.infer(observations, 3, q), mlp::EngineStatus::kOk);
-    threat::Choice choice;
-    std::array<float, advisory::kActionCount> combined{};
-    ASSERT_EQ(threat::choose(q, 3, engine.rule(), combined, choice), threat::ThreatStatus::kOk);
-    state.update(choice.action);
+  // The core batches its tracks by id: 2, 17, 30.
+  const std::array<std::size_t, 3> order = {1, 2, 0};
+  for (const std::uint8_t horizon : {0, 20}) {
+    blob_ = testing::make_blob(model_, horizon);
+    configure(TimingMode::kSync);
+    armed_with_ownship();
+    const std::size_t per_track = lookahead::rows_per_intruder(horizon);
+    const std::size_t rows = 3 * per_track;
+    advisory::AdvisoryState state;
+    std::size_t alerts = 0;
+    std::size_t ahead_named = 0;  // cycles whose deciding row is a track's row ahead
+    for (std::uint32_t k = 1; k <= 20; ++k) {
+      feed(sender_.ownship(testing::cruising_ownship()));
+      for (std::size_t i = 0; i < threats.size(); ++i) {
+        obs::IntruderTrack t = threats[i].second;
+        t.rel_north -= 200.0F * static_cast<float>(k);
+        feed_track(threats[i].first, t);
+      }
+      std::vector<float> observations(rows * obs::kFeatureCount);
+      for (std::size_t r = 0; r < 3; ++r) {
+        obs::IntruderTrack t = threats[order[r]].second;
+        t.rel_north -= 200.0F * static_cast<float>(k);
+        const std::size_t floats = per_track * obs::kFeatureCount;
+        ASSERT_EQ(
+            lookahead::build_rows(obs::to_bus(testing::cruising_ownship()), obs::to_bus(t), state,
+                                  horizon, std::span(observations).subspan(r * floats, floats)),
+            obs::ObsStatus::kOk);
+      }
+      std::vector<float> q(rows * advisory::kActionCount);
+      ASSERT_EQ(engine.infer(observations, rows, q), mlp::EngineStatus::kOk);
+      threat::Choice choice;
+      std::array<float, advisory::kActionCount> combined{};
+      ASSERT_EQ(threat::choose(q, rows, engine.rule(), combined, choice),
+                threat::ThreatStatus::kOk);
+      state.update(choice.action);
+      ahead_named += choice.threat % per_track == 1 ? 1 : 0;
 
-    const Outputs out = sync_cycle(k);
-    ASSERT_EQ(out.advisories.size(), 1U);
-    EXPECT_EQ(out.advisories[0].action, choice.action) << "cycle " << k;
-    EXPECT_EQ(out.advisories[0].threat_id, threats[order[choice.threat]].first);
-    EXPECT_EQ(out.status.active_tracks, 3);
-    ASSERT_EQ(out.qvalues.size(), advisory::kActionCount);
-    for (std::size_t a = 0; a < advisory::kActionCount; ++a) {
-      EXPECT_NEAR(out.qvalues[a].q, combined[a], can::kQStep / 2) << "cycle " << k;
+      const Outputs out = sync_cycle(k, k == 1);
+      ASSERT_EQ(out.advisories.size(), 1U);
+      EXPECT_EQ(out.advisories[0].action, choice.action) << "cycle " << k;
+      EXPECT_EQ(out.advisories[0].threat_id, threats[order[choice.threat / per_track]].first);
+      EXPECT_EQ(out.status.active_tracks, 3);
+      ASSERT_EQ(out.qvalues.size(), advisory::kActionCount);
+      for (std::size_t a = 0; a < advisory::kActionCount; ++a) {
+        EXPECT_NEAR(out.qvalues[a].q, combined[a], can::kQStep / 2) << "cycle " << k;
+      }
+      alerts += choice.action != advisory::kClearOfConflict ? 1 : 0;
     }
-    alerts += choice.action != advisory::kClearOfConflict ? 1 : 0;
+    EXPECT_EQ(core_->advisory_state().previous_action(), state.previous_action());
+    EXPECT_EQ(core_->advisory_state().alert_seconds(), state.alert_seconds());
+    if (horizon > 0) {
+      EXPECT_GT(ahead_named, 0U) << "a row ahead decides some cycles";
+    }
+    ::testing::Test::RecordProperty("alerts_horizon" + std::to_string(horizon),
+                                    static_cast<int>(alerts));
   }
-  EXPECT_EQ(core_->advisory_state().previous_action(), state.previous_action());
-  EXPECT_EQ(core_->advisory_state().alert_seconds(), state.alert_seconds());
-  ::testing::Test::RecordProperty("alerts", static_cast<int>(alerts));
 }
 
 TEST_F(FlightCoreTest, ADroppedTrackDegradesForTheHoldTimeAndTheUnitKeepsAdvising) {
