@@ -23,13 +23,14 @@ host_packages=(
   qemu-system-arm cpio  # tools/fce, the emulated flight computer (it downloads the board's arm64 .debs)
   json-schema-test-suite  # offline_json_schema_suite_test: the official JSON-Schema-Test-Suite
   can-utils python3-can  # stream_test: the candump logs we write are read by log2long and python-can
+  python3-torch python3-onnx python3-numpy  # onnx_roundtrip_test: PyTorch's ONNX and the onnx checker
 )
 for arg in "$@"; do
   case "${arg}" in
-    # What the comparison benchmarks run against (tools/bench): Debian's PyTorch, with the
-    # threaded OpenBLAS it needs to be measured fairly (without it, the reference BLAS makes it
-    # about ten times slower).
-    --bench) host_packages+=(python3-torch libopenblas0-pthread) ;;
+    # What the comparison benchmarks run against (tools/bench): Debian's PyTorch (in the list
+    # above), with the threaded OpenBLAS it needs to be measured fairly (without it, the
+    # reference BLAS makes it about ten times slower).
+    --bench) host_packages+=(libopenblas0-pthread) ;;
     # A one-node Slurm and munge for tune_slurm_test, which the test command runs
     # (tests/integration/tune_slurm_test.sh configures and starts the daemons itself).
     --slurm) host_packages+=(slurmctld slurmd slurm-client munge) ;;

@@ -75,3 +75,17 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(verify_acasxu_test PROPERTIES LABELS "integration;offline;verify;proof"
     TIMEOUT 1200)
 endif()
+# ONNX in and out against the real libraries: a PyTorch-trained MLP through torch.onnx.export and
+# `acas import-onnx` evaluates as PyTorch does; `acas export-onnx` passes the onnx checker and
+# evaluates in NumPy as ours does; export-nnet -> import-nnet is the identity. It runs Debian's
+# python3-torch and python3-onnx (/usr/bin/python3; tools/setup.sh installs them) and fmlp_eval,
+# our float evaluator on CSV rows.
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING)
+  add_executable(fmlp_eval fmlp_eval.cc)
+  acas_project_target(fmlp_eval)
+  target_link_libraries(fmlp_eval PRIVATE acas_model acas_offline_common)
+  add_test(NAME onnx_roundtrip_test
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/onnx_roundtrip_test.py
+      $<TARGET_FILE:acas> $<TARGET_FILE:fmlp_eval> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(onnx_roundtrip_test PROPERTIES LABELS "integration;offline" TIMEOUT 300)
+endif()

@@ -13,6 +13,8 @@ add_executable(acas
   blob_proof.cc
   keygen_command.cc
   import_nnet_command.cc
+  export_nnet_command.cc
+  onnx_command.cc
   export_command.cc
   blob_command.cc
   encounters_command.cc
@@ -20,7 +22,7 @@ add_executable(acas
   eval_command.cc
   verify_command.cc)
 target_include_directories(acas PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(acas PRIVATE acas_verify acas_rl acas_eval acas_llcem acas_sim acas_json_schema acas_export acas_quantize acas_nnet acas_model acas_blob
+target_link_libraries(acas PRIVATE acas_verify acas_rl acas_eval acas_llcem acas_sim acas_json_schema acas_export acas_quantize acas_nnet acas_onnx acas_model acas_blob
   acas_digest acas_offline_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 acas_project_target(acas)
 add_dependencies(acas acas_build_info)

@@ -7,6 +7,8 @@ namespace acas::cli {
 
 void add_keygen_command(CLI::App& app);
 void add_import_nnet_command(CLI::App& app);
+void add_export_nnet_command(CLI::App& app);
+void add_onnx_commands(CLI::App& app);
 void add_export_command(CLI::App& app);
 void add_blob_commands(CLI::App& app);
 void add_encounters_commands(CLI::App& app);

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   acas::cli::add_keygen_command(app);
   acas::cli::add_import_nnet_command(app);
+  acas::cli::add_export_nnet_command(app);
+  acas::cli::add_onnx_commands(app);
   acas::cli::add_export_command(app);
   acas::cli::add_blob_commands(app);
   acas::cli::add_encounters_commands(app);

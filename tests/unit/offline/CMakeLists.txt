@@ -1,5 +1,6 @@
 add_subdirectory(model)
 add_subdirectory(nnet)
+add_subdirectory(onnx)
 add_subdirectory(quantize)
 add_subdirectory(json_schema)
 add_subdirectory(common)

@@ -1,6 +1,6 @@
-# NNet import.
+# NNet import and export.
 acas_add_test(offline_nnet_test
-  SOURCES nnet_reader_test.cc
+  SOURCES nnet_reader_test.cc nnet_writer_test.cc
   LIBS acas_nnet
   LABELS offline)
 target_compile_definitions(offline_nnet_test PRIVATE
