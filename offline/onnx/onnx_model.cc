@@ -114,11 +114,7 @@ class ChainImporter {
     if (n.op_type == "Gemm") {
       gemm(n, label);
     } else if (n.op_type == "MatMul") {
-      const std::vector<float> b = matrix(n, 1, label);
-      const OnnxTensor& t = constant(n, 1, label);
-      // B is inputs x outputs, row-major: its transpose is our outputs x inputs.
-      add_layer(Eigen::Map<const Eigen::MatrixXf>(b.data(), t.dims[1], t.dims[0]),
-                Eigen::VectorXf::Zero(t.dims[1]), label);
+      matmul(n, label);
     } else if (n.op_type == "Add") {
       const std::size_t c = constant_operand(n, label);
       if (!open_) {
@@ -197,6 +193,25 @@ class ChainImporter {
     add_layer(weights, bias, label);
   }
 
+  // X W (torch.onnx.export, VNN-COMP), or W x on a 1-D input (sisl/NNet's nnet2onnx).
+  void matmul(const OnnxNode& n, const std::string& label) {
+    const std::size_t w = !n.inputs.empty() && n.inputs[0] == current_ ? 1 : 0;
+    if (w == 0 && input_.dims.size() != 1) {
+      fail(label +
+           " multiplies a constant by the data; that is a layer only on a 1-D graph "
+           "input (W x), and '" +
+           input_.name + "' has " + std::to_string(input_.dims.size()) + " dimensions");
+    }
+    const std::vector<float> b = matrix(n, w, label);
+    const OnnxTensor& t = constant(n, w, label);
+    // Row-major read column-major is the transpose: of X W's inputs x outputs B, ours; of W x's
+    // outputs x inputs W, its transpose.
+    const Eigen::Map<const Eigen::MatrixXf> read(b.data(), t.dims[1], t.dims[0]);
+    const Eigen::MatrixXf weights =
+        w == 1 ? Eigen::MatrixXf(read) : Eigen::MatrixXf(read.transpose());
+    add_layer(weights, Eigen::VectorXf::Zero(weights.rows()), label);
+  }
+
   void add_layer(const Eigen::MatrixXf& weights, const Eigen::VectorXf& bias,
                  const std::string& label) {
     if (open_) {
@@ -245,9 +260,9 @@ class ChainImporter {
     return onnx_float_values(constant(n, index, label), source_ + ": " + label);
   }
 
-  // A 2-D weight operand; the data (operand 0) must be the chain's value.
+  // A 2-D weight operand (0 or 1); the other operand must be the chain's value.
   std::vector<float> matrix(const OnnxNode& n, std::size_t index, const std::string& label) const {
-    data_input(n, label);
+    data_input(n, label, 1 - index);
     const OnnxTensor& t = constant(n, index, label);
     if (t.dims.size() != 2 || t.dims[0] < 1 || t.dims[1] < 1) {
       fail(label + " weight '" + t.name + "' has " + std::to_string(t.dims.size()) +

@@ -1,8 +1,9 @@
 // ONNX <-> FloatMlp. Import reads the MLPs that torch.onnx.export and the VNN-COMP benchmarks
-// write: a chain of Gemm (or MatMul then Add) layers with Relu between them, Flatten and Identity
-// anywhere, and Sub/Div input normalization before the first layer. Anything else is refused,
-// naming the node. Export writes the network as VNN-COMP's ACAS Xu networks are: Gemm and Relu
-// from the normalized inputs to the raw outputs, optionally with the normalization in front.
+// write (and sisl/NNet's nnet2onnx): a chain of Gemm (or MatMul then Add) layers with Relu between
+// them, Flatten and Identity anywhere, and Sub/Div input normalization before the first layer.
+// Anything else is refused, naming the node. Export writes the network as VNN-COMP's ACAS Xu
+// networks are: Gemm and Relu from the normalized inputs to the raw outputs, optionally with the
+// normalization in front.
 #pragma once
 
 #include <cstdint>

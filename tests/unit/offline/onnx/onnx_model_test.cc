@@ -40,17 +40,18 @@ OnnxAttribute float_attribute(const std::string& name, float value) {
 // A model x [batch, inputs] -> the last node's output, with the given nodes and initializers,
 // passed through the wire format so that every test also decodes what it built.
 FloatMlp import(std::vector<OnnxNode> nodes, std::vector<OnnxTensor> initializers,
-                std::int64_t inputs, mlp::OutputRule rule = mlp::OutputRule::kArgMax) {
+                std::int64_t inputs, bool one_d_input = false) {
   OnnxModelProto m;
   m.ir_version = 7;
   m.opsets = {{"", 13}};
   m.graph.name = "g";
-  m.graph.inputs = {{"x", kOnnxFloat, {-1, inputs}, {"batch", ""}}};
+  m.graph.inputs = {one_d_input ? OnnxValueInfo{"x", kOnnxFloat, {inputs}, {""}}
+                                : OnnxValueInfo{"x", kOnnxFloat, {-1, inputs}, {"batch", ""}}};
   m.graph.outputs = {{nodes.back().outputs.front(), kOnnxFloat, {-1, 1}, {"batch", ""}}};
   m.graph.nodes = std::move(nodes);
   m.graph.initializers = std::move(initializers);
   const std::vector<std::uint8_t> bytes = encode_onnx_model(m);
-  return import_onnx(bytes, "test.onnx", rule);
+  return import_onnx(bytes, "test.onnx", mlp::OutputRule::kArgMax);
 }
 
 // Layer 0: 2 inputs -> 3 outputs (then Relu); layer 1: 3 -> 1.
@@ -110,6 +111,23 @@ TEST(OnnxImport, MatMulThenAddIsOneLayer) {
   const FloatMlp gemm = import(two_gemms(), two_layers(), 2);
   EXPECT_EQ(m.layers()[0].weights, gemm.layers()[0].weights);
   EXPECT_EQ(m.layers()[0].bias, gemm.layers()[0].bias);
+}
+
+TEST(OnnxImport, ConstantTimesVectorIsALayerOnAOneDimensionalInput) {
+  // sisl/NNet's nnet2onnx: W x + b with W outputs x inputs, on an input of shape [inputs].
+  const std::vector<OnnxNode> nodes = {
+      node("m0", "MatMul", {"w0", "x"}, "p0"), node("a0", "Add", {"p0", "b0"}, "h0"),
+      node("r0", "Relu", {"h0"}, "a0"), node("m1", "MatMul", {"w1", "a0"}, "p1"),
+      node("a1", "Add", {"p1", "b1"}, "y")};
+  const FloatMlp m = import(nodes, two_layers(), 2, true);
+  const FloatMlp gemm = import(two_gemms(), two_layers(), 2);
+  for (std::size_t l = 0; l < 2; ++l) {
+    EXPECT_EQ(m.layers()[l].weights, gemm.layers()[l].weights);
+    EXPECT_EQ(m.layers()[l].bias, gemm.layers()[l].bias);
+  }
+  EXPECT_THAT([&] { import(nodes, two_layers(), 2); },
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("node 'm0' (MatMul) multiplies a constant by the data")));
 }
 
 TEST(OnnxImport, SubAndDivFoldIntoTheInputNormalization) {
