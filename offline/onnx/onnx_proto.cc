@@ -238,7 +238,9 @@ WireWriter encode_node(const OnnxNode& n) {
   for (const OnnxAttribute& a : n.attributes) {
     WireWriter attr;
     attr.text(attribute_field::kName, a.name);
-    if (a.type == kOnnxAttributeFloat) {
+    if (a.t) {
+      attr.message(attribute_field::kT, encode_tensor(*a.t));
+    } else if (a.type == kOnnxAttributeFloat) {
       attr.float32(attribute_field::kF, a.f);
     } else {
       attr.int64(attribute_field::kI, a.i);

@@ -16,7 +16,6 @@ namespace acas::offline {
 inline constexpr std::int32_t kOnnxFloat = 1;
 inline constexpr std::int32_t kOnnxAttributeFloat = 1;
 inline constexpr std::int32_t kOnnxAttributeInt = 2;
-inline constexpr std::int32_t kOnnxAttributeTensor = 4;
 
 // Kept as stored (raw_data or float_data) until a node uses it, so that an unsupported tensor is
 // reported with the node that reads it.

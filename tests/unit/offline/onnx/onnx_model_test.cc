@@ -144,6 +144,12 @@ TEST(OnnxImport, SubAndDivFoldIntoTheInputNormalization) {
   const Eigen::Vector2f x(12, -24);
   EXPECT_EQ(m.forward_one(x), plain.forward_one(Eigen::Vector2f(1, -1)));
   EXPECT_LT(m.input().lo[0], -1e38F);  // no clamp known: left open
+  // The same mean from a Constant node instead of an initializer.
+  std::vector<OnnxNode> with_constant = nodes;
+  OnnxAttribute value{"value", 4, 0.0F, 0, tensor("", {2}, {10, -20})};
+  with_constant.insert(with_constant.begin(), node("c", "Constant", {}, "mean_c", {value}));
+  with_constant[1].inputs[1] = "mean_c";
+  EXPECT_EQ(import(with_constant, t, 2).input().mean, Eigen::Vector2f(10, -20));
   // Div first, then Sub: x / s - c = (x - c s) / s. A scalar applies to every input.
   nodes[0] = node("div", "Div", {"x", "s"}, "n0");
   nodes[1] = node("sub", "Sub", {"n0", "c"}, "n1");
