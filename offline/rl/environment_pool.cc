@@ -64,7 +64,8 @@ void EnvironmentPool::step(const FloatMlp& online, double epsilon, unsigned thre
   // Replay order and encounter ids follow the environment index: independent of threads.
   for (std::size_t e = 0; e < n; ++e) {
     Env& env = *envs_[e];
-    const auto reward = static_cast<float>(step_reward(config_.reward, results[e]));
+    const auto reward =
+        static_cast<float>(step_reward(config_.reward, results[e], env.run->state().advisory));
     replay.push(env.obs, actions[e], reward, next_obs[e], results[e].done);
     if (results[e].done) {
       const RunState& s = env.run->state();

@@ -70,6 +70,7 @@ TrainConfig train_config_from_json(const json& document, const std::string& sour
   read_if_present(reward, "alert", c.reward.alert);
   read_if_present(reward, "reversal", c.reward.reversal);
   read_if_present(reward, "cease_alert", c.reward.cease_alert);
+  read_if_present(reward, "combined_opening", c.reward.combined_opening);
 
   c.encounters = uniform_config_from_json(section(document, "encounters"));
   const json& episodes = section(document, "encounter_source");
@@ -114,6 +115,14 @@ TrainConfig train_config_from_json(const json& document, const std::string& sour
 
 json to_json(const TrainConfig& c) {
   const LearnerConfig& l = c.learner;
+  json reward = {{"alert", c.reward.alert},
+                 {"reversal", c.reward.reversal},
+                 {"cease_alert", c.reward.cease_alert}};
+  // Written only when charged, so that every config from before the term keeps its canonical form
+  // and hash (the studies, checkpoints and manifests that record them).
+  if (c.reward.combined_opening != 0.0) {
+    reward["combined_opening"] = c.reward.combined_opening;
+  }
   return {
       {"seed", c.seed},
       {"total_steps", c.total_steps},
@@ -140,10 +149,7 @@ json to_json(const TrainConfig& c) {
        {{"epsilon_start", c.epsilon_start},
         {"epsilon_end", c.epsilon_end},
         {"decay_steps", c.epsilon_decay_steps}}},
-      {"reward",
-       {{"alert", c.reward.alert},
-        {"reversal", c.reward.reversal},
-        {"cease_alert", c.reward.cease_alert}}},
+      {"reward", reward},
       {"encounters", to_json(c.encounters)},
       {"encounter_source",
        {{"kind", c.source.kind == EncounterSourceKind::kLlcem ? "llcem"

@@ -213,6 +213,7 @@ TrainConfig run_training_config(const StudyConfig& config, const Eigen::VectorXd
     const std::string& name = config.space.names[static_cast<std::size_t>(i)];
     double& value = name == "alert"                ? t.reward.alert
                     : name == "reversal"           ? t.reward.reversal
+                    : name == "combined_opening"   ? t.reward.combined_opening
                     : name == "training_nmac_rate" ? t.source.nmac_rate
                                                    : t.reward.cease_alert;
     value = parameters(i);

@@ -25,6 +25,34 @@ TEST(TrainConfig, EmptyConfigIsTheDefaults) {
   EXPECT_EQ(c.reward.alert, -0.01);
   EXPECT_EQ(c.reward.reversal, -0.05);
   EXPECT_EQ(c.reward.cease_alert, -0.05);
+  EXPECT_EQ(c.reward.combined_opening, 0.0);
+}
+
+TEST(TrainConfig, ReadsTheCombinedOpeningCostAndRefusesOneOutOfRange) {
+  const TrainConfig c = train_config_from_json(
+      nlohmann::json::parse(R"({"reward": {"combined_opening": -0.05}})"), "x");
+  EXPECT_EQ(c.reward.combined_opening, -0.05);
+  EXPECT_EQ(to_json(c)["reward"]["combined_opening"], -0.05);
+  EXPECT_EQ(train_config_from_json(to_json(c), "x").reward.combined_opening, -0.05);
+  EXPECT_NE(config_hash(c), config_hash(TrainConfig{}));
+  for (const char* bad :
+       {R"({"reward": {"combined_opening": 0.5}})", R"({"reward": {"combined_opening": -2}})"}) {
+    const std::string e = error_of(bad);
+    EXPECT_NE(e.find("/reward/combined_opening"), std::string::npos) << e;
+  }
+}
+
+// The hashes that studies, checkpoints and manifests recorded before the combined-opening cost
+// existed: off, it is not in the canonical form, so they still match. A preset edited on
+// purpose updates its hash here.
+TEST(TrainConfig, TheCombinedOpeningCostOffLeavesConfigHashesAsTheyWere) {
+  EXPECT_FALSE(to_json(TrainConfig{})["reward"].contains("combined_opening"));
+  EXPECT_EQ(config_hash(TrainConfig{}),
+            "b1e632bb9f40a00a35984ea57be8625321a72b88c4ca9211e352beaccf129090");
+  const std::string path = std::string(ACAS_CONFIGS_DIR) + "/train-paper.json";
+  EXPECT_EQ(
+      config_hash(train_config_from_json(load_json_config(path, train_config_schema()), path)),
+      "df12cb1e7c9e6588981a60b6a4e267a4e06b272473c6fe3baaad63cc44259c8a");
 }
 
 TEST(TrainConfig, RoundTripsThroughJson) {

@@ -68,6 +68,28 @@ TEST(StudyConfigTest, RunsGetTheirCostsAndSeeds) {
   EXPECT_DOUBLE_EQ(t.reward.cease_alert, -0.3);
 }
 
+TEST(StudyConfigTest, TheCombinedOpeningCostIsADimensionOfItsOwn) {
+  const json document = {
+      {"training", {{"reward", {{"reversal", -0.1}}}}},
+      {"parameters",
+       {{{"name", "combined_opening"}, {"lower", -0.2}}, {{"name", "alert"}, {"lower", -0.05}}}}};
+  const StudyConfig c = study_config_from_json(document, "t.json", ".");
+  EXPECT_EQ(c.space.lower(0), -0.2);
+  EXPECT_EQ(c.space.upper(0), 0.0);
+  Eigen::VectorXd p(2);
+  p << -0.07, -0.02;
+  const TrainConfig t = run_training_config(c, p, 0);
+  EXPECT_DOUBLE_EQ(t.reward.combined_opening, -0.07);
+  EXPECT_DOUBLE_EQ(t.reward.alert, -0.02);
+  EXPECT_DOUBLE_EQ(t.reward.reversal, -0.1);      // the base's
+  EXPECT_DOUBLE_EQ(t.reward.cease_alert, -0.05);  // the default
+  EXPECT_EQ(offline::to_json(t)["reward"]["combined_opening"], -0.07);
+  EXPECT_NE(error_of({{"training", json::object()},
+                      {"parameters", {{{"name", "combined_opening"}, {"upper", 0.5}}}}})
+                .find("/parameters/0"),
+            std::string::npos);
+}
+
 TEST(StudyConfigTest, PresetsLoad) {
   const std::filesystem::path dir = ACAS_CONFIGS_DIR;
   const StudyConfig small = study_config_from_json(
