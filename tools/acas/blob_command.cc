@@ -40,6 +40,9 @@ void inspect(const std::string& path) {
             << "network:             " << dims_text(h) << " (" << int{h.num_layers}
             << " weight layers, hidden ReLU)\n"
             << "advisory rule:       " << (h.output_rule == 0 ? "argmax" : "argmin") << "\n"
+            << "look-ahead:          "
+            << (h.lookahead_s == 0 ? std::string("none") : std::to_string(h.lookahead_s) + " s")
+            << "\n"
             << "input scale:         " << h.input_scale << "\n"
             << "golden vectors:      " << h.golden_count << "\n"
             << "key id:              " << hex(h.key_id) << "\n"

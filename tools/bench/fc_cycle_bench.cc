@@ -5,9 +5,10 @@
 // STATUS page 1 (LastCycleTime: from the SYNC taken off the socket to the advisory frames ready:
 // observations, one batched inference, the multi-threat rule). The network is the paper's
 // 25 -> 7 x 512 -> 9, random weights of either precision (the kernels' time does not depend on
-// the values).
+// the values), flown with or without a look-ahead (two rows per intruder, runtime/core/lookahead).
 //
 //   fc_cycle_bench [--cycles=10000] [--intruders=32] [--kernel=NAME] [--precision=int8|int16]
+//                  [--lookahead=S]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +19,7 @@
 
 #include "offline/export/blob_writer.h"
 #include "runtime/core/can/codec.h"
+#include "runtime/core/lookahead/lookahead.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "tools/harness/input_sender.h"
 #include "tools/harness/loop_driver.h"
@@ -33,6 +35,7 @@ struct Options {
   std::uint32_t intruders = config::kMaxIntruders;
   const char* kernel = nullptr;
   bool int16 = false;
+  std::uint32_t lookahead_s = 0;  // the blob's look-ahead: two rows per intruder when on
 };
 
 bool parse(int argc, char** argv, Options& o) {
@@ -44,6 +47,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.intruders = static_cast<std::uint32_t>(std::stoul(a.substr(12)));
     } else if (a == "--precision=int8" || a == "--precision=int16") {
       o.int16 = a == "--precision=int16";
+    } else if (a.rfind("--lookahead=", 0) == 0) {
+      o.lookahead_s = static_cast<std::uint32_t>(std::stoul(a.substr(12)));
     } else if (a.rfind("--kernel=", 0) == 0) {
       o.kernel = argv[i] + 9;
     } else {
@@ -51,9 +56,11 @@ bool parse(int argc, char** argv, Options& o) {
       return false;
     }
   }
-  if (o.cycles == 0 || o.intruders == 0 || o.intruders > config::kMaxIntruders) {
-    std::fprintf(stderr, "fc_cycle_bench: --cycles >= 1, --intruders in 1..%zu\n",
-                 config::kMaxIntruders);
+  if (o.cycles == 0 || o.intruders == 0 || o.intruders > config::kMaxIntruders ||
+      o.lookahead_s > lookahead::kMaxHorizonS) {
+    std::fprintf(stderr,
+                 "fc_cycle_bench: --cycles >= 1, --intruders in 1..%zu, --lookahead in 0..%u\n",
+                 config::kMaxIntruders, static_cast<unsigned>(lookahead::kMaxHorizonS));
     return false;
   }
   return true;
@@ -107,6 +114,7 @@ int run(const Options& o) {
   contents.model = &model;
   contents.golden_inputs.assign(2 * obs::kFeatureCount, 0.25F);
   contents.manifest_json = R"({"bench":"fc_cycle_bench"})";
+  contents.lookahead_s = static_cast<std::uint8_t>(o.lookahead_s);
   const std::vector<std::uint8_t> blob = offline::write_blob(contents, key);
 
   const harness::BlobFiles files(key);
@@ -168,9 +176,9 @@ int run(const Options& o) {
 
   std::printf(
       "fc_cycle_bench: %u sync-mode cycles, %u intruders, network 25 -> 7 x 512 -> 9, "
-      "%s, kernel %s, %u advisories, %u heartbeats passed over\n",
-      o.cycles, o.intruders, o.int16 ? "int16" : "int8", mlp::to_string(kernel->id), advised,
-      heartbeats);
+      "%s, look-ahead %u s, kernel %s, %u advisories, %u heartbeats passed over\n",
+      o.cycles, o.intruders, o.int16 ? "int16" : "int8", o.lookahead_s, mlp::to_string(kernel->id),
+      advised, heartbeats);
   report("cycle compute time, STATUS LastCycleTime (us)", compute_us);
   report("round trip on the host, SYNC to last STATUS page (us)", round_trip_us);
   std::printf(
