@@ -4,7 +4,6 @@
 // tests/integration/onnx_roundtrip_test.py.
 #include "offline/onnx/onnx_model.h"
 
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -12,12 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/throws.h"
+
 namespace acas::offline {
 namespace {
 
-using ::testing::AllOf;
-using ::testing::HasSubstr;
-using ::testing::ThrowsMessage;
+using acas::testing::throws_with;
 
 OnnxTensor tensor(const std::string& name, std::vector<std::int64_t> dims,
                   std::vector<float> values) {
@@ -125,9 +124,9 @@ TEST(OnnxImport, ConstantTimesVectorIsALayerOnAOneDimensionalInput) {
     EXPECT_EQ(m.layers()[l].weights, gemm.layers()[l].weights);
     EXPECT_EQ(m.layers()[l].bias, gemm.layers()[l].bias);
   }
-  EXPECT_THAT([&] { import(nodes, two_layers(), 2); },
-              ThrowsMessage<std::runtime_error>(
-                  HasSubstr("node 'm0' (MatMul) multiplies a constant by the data")));
+  EXPECT_TRUE(
+      throws_with<std::runtime_error>([&] { import(nodes, two_layers(), 2); },
+                                      {"node 'm0' (MatMul) multiplies a constant by the data"}));
 }
 
 TEST(OnnxImport, SubAndDivFoldIntoTheInputNormalization) {
@@ -161,38 +160,37 @@ TEST(OnnxImport, SubAndDivFoldIntoTheInputNormalization) {
 }
 
 TEST(OnnxImport, RefusesWhatIsNotAnMlpNamingTheNode) {
-  auto refuses = [](std::vector<OnnxNode> nodes, std::vector<OnnxTensor> t, auto matcher) {
-    EXPECT_THAT([&] { import(nodes, t, 2); },
-                ThrowsMessage<std::runtime_error>(AllOf(HasSubstr("test.onnx: "), matcher)));
+  auto refuses = [](std::vector<OnnxNode> nodes, std::vector<OnnxTensor> t, const char* what) {
+    EXPECT_TRUE(
+        throws_with<std::runtime_error>([&] { import(nodes, t, 2); }, {"test.onnx: ", what}));
   };
   std::vector<OnnxNode> sigmoid = two_gemms();
   sigmoid[1] = node("act/Sigmoid", "Sigmoid", {"h0"}, "a0");
-  refuses(sigmoid, two_layers(), HasSubstr("node 'act/Sigmoid' (Sigmoid) is not supported"));
+  refuses(sigmoid, two_layers(), "node 'act/Sigmoid' (Sigmoid) is not supported");
 
   std::vector<OnnxNode> late_sub = two_gemms();
   late_sub.push_back(node("late", "Sub", {"y", "b1"}, "z"));
-  refuses(late_sub, two_layers(), HasSubstr("node 'late' (Sub) comes after the first layer"));
+  refuses(late_sub, two_layers(), "node 'late' (Sub) comes after the first layer");
 
   std::vector<OnnxNode> trans_a = two_gemms();
   trans_a[0].attributes.push_back(int_attribute("transA", 1));
-  refuses(trans_a, two_layers(), HasSubstr("node 'l0' (Gemm) has transA = 1"));
+  refuses(trans_a, two_layers(), "node 'l0' (Gemm) has transA = 1");
 
   std::vector<OnnxNode> final_relu = two_gemms();
   final_relu.push_back(node("out_relu", "Relu", {"y"}, "z"));
-  refuses(final_relu, two_layers(), HasSubstr("passes through a Relu (node 'out_relu' (Relu))"));
+  refuses(final_relu, two_layers(), "passes through a Relu (node 'out_relu' (Relu))");
 
   std::vector<OnnxNode> branch = two_gemms();
   branch[2].inputs[0] = "h0";  // skips the Relu: not a chain
-  refuses(branch, two_layers(), HasSubstr("node 'l1' (Gemm) reads 'h0'"));
+  refuses(branch, two_layers(), "node 'l1' (Gemm) reads 'h0'");
 
   std::vector<OnnxTensor> wide = two_layers();
   wide[2] = tensor("w1", {1, 4}, {1, 2, 3, 4});
-  refuses(two_gemms(), wide,
-          HasSubstr("node 'l1' (Gemm) takes 4 inputs, the layer before gives 3"));
+  refuses(two_gemms(), wide, "node 'l1' (Gemm) takes 4 inputs, the layer before gives 3");
 
   std::vector<OnnxTensor> doubles = two_layers();
   doubles[0].data_type = 11;
-  refuses(two_gemms(), doubles, HasSubstr("tensor 'w0' has data type 11"));
+  refuses(two_gemms(), doubles, "tensor 'w0' has data type 11");
 }
 
 TEST(OnnxImport, TruncatedAndGarbageBytesGiveAClearError) {
@@ -205,9 +203,9 @@ TEST(OnnxImport, TruncatedAndGarbageBytesGiveAClearError) {
         << n;
   }
   const std::vector<std::uint8_t> half(bytes.begin(), bytes.begin() + bytes.size() / 2);
-  EXPECT_THAT([&] { import_onnx(half, "cut.onnx", mlp::OutputRule::kArgMax); },
-              ThrowsMessage<std::runtime_error>(
-                  AllOf(HasSubstr("cut.onnx: byte "), HasSubstr("truncated"))));
+  EXPECT_TRUE(throws_with<std::runtime_error>(
+      [&] { import_onnx(half, "cut.onnx", mlp::OutputRule::kArgMax); },
+      {"cut.onnx: byte ", "truncated"}));
   std::mt19937 rng(7);
   std::vector<std::uint8_t> garbage(4096);
   for (int trial = 0; trial < 200; ++trial) {

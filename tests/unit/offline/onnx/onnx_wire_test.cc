@@ -2,16 +2,17 @@
 // malformed bytes fail with the byte offset instead of reading past the end.
 #include "offline/onnx/onnx_wire.h"
 
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <vector>
 
+#include "tests/support/throws.h"
+
 namespace acas::offline {
 namespace {
 
-using ::testing::HasSubstr;
+using acas::testing::throws_with;
 
 TEST(OnnxWire, WrittenFieldsReadBack) {
   WireWriter nested;
@@ -69,22 +70,19 @@ TEST(OnnxWire, TruncationAndGarbageNameTheByte) {
   bytes.pop_back();
   WireReader truncated(bytes, "t.onnx");
   WireField f;
-  EXPECT_THAT([&] { truncated.next(f); },
-              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("t.onnx: byte 0: ")));
+  EXPECT_TRUE(throws_with<std::runtime_error>([&] { truncated.next(f); }, {"t.onnx: byte 0: "}));
   const std::vector<std::uint8_t> group{0x0B};  // field 1, wire type 3 (start group)
   WireReader g(group, "g.onnx");
-  EXPECT_THAT([&] { g.next(f); },
-              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("wire type 3")));
+  EXPECT_TRUE(throws_with<std::runtime_error>([&] { g.next(f); }, {"wire type 3"}));
   const std::vector<std::uint8_t> endless(11, 0xFF);
   WireReader v(endless, "v.onnx");
-  EXPECT_THAT([&] { v.next(f); },
-              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("longer than 10 bytes")));
+  EXPECT_TRUE(throws_with<std::runtime_error>([&] { v.next(f); }, {"longer than 10 bytes"}));
   WireWriter typed;
   typed.varint(1, 1);
   WireReader t(typed.data(), "w.onnx");
   ASSERT_TRUE(t.next(f));
-  EXPECT_THAT([&] { t.text(f); }, ::testing::ThrowsMessage<std::runtime_error>(
-                                      HasSubstr("field 1 is varint, expected length-delimited")));
+  EXPECT_TRUE(throws_with<std::runtime_error>([&] { t.text(f); },
+                                              {"field 1 is varint, expected length-delimited"}));
 }
 
 }  // namespace
