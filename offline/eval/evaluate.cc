@@ -294,8 +294,14 @@ std::string interval_cell(const Interval& i) {
 }  // namespace
 
 std::string reweighted_table(const std::vector<NamedMetrics>& rows) {
-  constexpr int kName = 48;
   constexpr int kCell = 34;
+  // At least 48 wide, and wider than the longest name, so that a long description (a look-ahead's)
+  // never runs into the figures.
+  std::size_t longest = 46;
+  for (const NamedMetrics& row : rows) {
+    longest = std::max(longest, row.name.size());
+  }
+  const int kName = static_cast<int>(longest) + 2;
   std::ostringstream out;
   out << std::left << std::setw(kName) << "policy" << std::setw(kCell) << "P(NMAC) [95% CI]"
       << std::setw(kCell) << "P(Alert)" << std::setw(kCell) << "P(Reversal)"

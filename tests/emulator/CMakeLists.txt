@@ -41,7 +41,8 @@ acas_fce_test(emulator_smoke
 # End to end (issue 4): acas-fc and acas on the board's vcan0 with the fixture of tests/data/e2e
 # (a signed blob, its test key, encounters and the x86 evaluator's golden results, which the
 # host test e2e_golden_current keeps current). Open loop on cortex-a72 (the neon kernel), closed
-# loop on cortex-a76 (neon-dot): both the x86 evaluator's advisories, cycle for cycle.
+# loop on cortex-a76 (neon-dot), the latter also with the look-ahead blob: all the x86
+# evaluator's advisories, cycle for cycle.
 set(ACAS_E2E_DATA ${PROJECT_SOURCE_DIR}/tests/data/e2e)
 set(ACAS_E2E_PUT
   $<TARGET_FILE:acas-fc> $<TARGET_FILE:acas>
@@ -55,10 +56,9 @@ acas_fce_test(emulator_open_loop
 acas_fce_test(emulator_closed_loop
   SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_guest.sh
   PUT ${ACAS_E2E_PUT}
-  CHECK bash ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_check.sh ${ACAS_E2E_DATA}/closed_loop_trace.csv
-        ${ACAS_E2E_DATA}/closed_loop_metrics.json neon-dot
+  CHECK bash ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_check.sh ${ACAS_E2E_DATA} neon-dot
   CPU cortex-a76
-  TIMEOUT 180)
+  TIMEOUT 300)
 # Faults, one boot: a blob with a flipped bit, frames with a bad CRC or counter, the interface
 # down and up, a track that stops mid-encounter (faults_guest.sh has the phases).
 acas_fce_test(emulator_faults

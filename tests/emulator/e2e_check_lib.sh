@@ -27,13 +27,17 @@ metrics_block() {
   sed -n '/^  "metrics": {$/,/^  },\{0,1\}$/p' "$1"
 }
 
-# kernel_is NAME: the flight computer's STATUS (in the stream report) names that kernel.
+# kernel_is NAME [REPORT]: the flight computer's STATUS in the stream report (default
+# report.json) names that kernel.
 kernel_is() {
-  grep -q "\"kernel\": \"$1\"" "${out}/report.json" ||
-    fail "the flight computer did not run the $1 kernel: $(grep '"kernel"' "${out}/report.json")"
+  local report=${out}/${2:-report.json}
+  grep -q "\"kernel\": \"$1\"" "${report}" ||
+    fail "the flight computer did not run the $1 kernel: $(grep '"kernel"' "${report}")"
 }
 
+# complete_report [REPORT]: every encounter flown with every advisory (default report.json).
 complete_report() {
-  grep -q '"complete": true' "${out}/report.json" ||
-    fail "the streamer's report is not complete (every encounter flown with every advisory): ${out}/report.json"
+  local report=${out}/${1:-report.json}
+  grep -q '"complete": true' "${report}" ||
+    fail "the streamer's report is not complete (every encounter flown with every advisory): ${report}"
 }

@@ -58,14 +58,19 @@ decode() {
   /guest/acas decode "$1" >"${1%.log}.txt" || fail "acas decode $1 failed"
 }
 
-# stream_fixture [--closed-loop]: acas-fc in sync mode with the fixture's blob and the streamer
-# playing the fixture's encounters to it; trace, report and both programs' output to /out.
+# stream_fixture BLOB PREFIX [--closed-loop]: acas-fc in sync mode with the fixture's BLOB
+# (policy, policy-lookahead) and the streamer playing the fixture's encounters to it; trace,
+# report and both programs' output to /out, each file's name starting with PREFIX.
 stream_fixture() {
-  start_fc sync "${DATA}/policy.blob" /out/acas-fc.log
+  blob=$1
+  prefix=$2
+  shift 2
+  start_fc sync "${DATA}/${blob}.blob" "/out/${prefix}acas-fc.log"
   /guest/acas stream --can vcan0 --encounters "${DATA}/encounters.enc" --mode sync "$@" --quiet \
-    --trace /out/trace.csv --report /out/report.json >/out/stream.txt 2>&1
+    --trace "/out/${prefix}trace.csv" --report "/out/${prefix}report.json" \
+    >"/out/${prefix}stream.txt" 2>&1
   status=$?
   stop_fc
-  cat /out/stream.txt
-  [ "${status}" -eq 0 ] || fail "acas stream exited with status ${status}"
+  cat "/out/${prefix}stream.txt"
+  [ "${status}" -eq 0 ] || fail "acas stream ${blob} exited with status ${status}"
 }

@@ -11,18 +11,26 @@ update=${3:-}
 work=$(mktemp -d)
 trap 'rm -rf "${work}"' EXIT
 
+# eval_fixture BLOB ARGS...: the fixture's blob BLOB (policy or policy-lookahead) on its encounters.
 eval_fixture() {
-  "${acas}" eval --model "${fixture}/policy.blob" --pubkey "${fixture}/signer.pub" \
+  local blob=$1
+  shift
+  "${acas}" eval --model "${fixture}/${blob}.blob" --pubkey "${fixture}/signer.pub" \
     --encounters "${fixture}/encounters.enc" --threads 1 "$@" >>"${work}/eval.txt" 2>&1 ||
-    { cat "${work}/eval.txt" >&2; echo "e2e_golden: acas eval $* failed" >&2; exit 1; }
+    { cat "${work}/eval.txt" >&2; echo "e2e_golden: acas eval ${blob} $* failed" >&2; exit 1; }
 }
-eval_fixture --open-loop --trace "${work}/open_loop_trace.csv"
-eval_fixture --trace "${work}/closed_loop_trace.csv" --json "${work}/closed_loop.json"
-# The metrics object as `acas eval --json` and `acas stream --report` both print it
-# (tests/emulator/e2e_check_lib.sh, metrics_block).
-sed -n '/^  "metrics": {$/,/^  },\{0,1\}$/p' "${work}/closed_loop.json" >"${work}/closed_loop_metrics.json"
+# closed_loop BLOB PREFIX: the closed-loop trace and metrics object (as `acas eval --json` and
+# `acas stream --report` both print it: tests/emulator/e2e_check_lib.sh, metrics_block).
+closed_loop() {
+  eval_fixture "$1" --trace "${work}/$2_trace.csv" --json "${work}/$2.json"
+  sed -n '/^  "metrics": {$/,/^  },\{0,1\}$/p' "${work}/$2.json" >"${work}/$2_metrics.json"
+}
+eval_fixture policy --open-loop --trace "${work}/open_loop_trace.csv"
+closed_loop policy closed_loop
+closed_loop policy-lookahead closed_loop_lookahead
 
-golden=(open_loop_trace.csv closed_loop_trace.csv closed_loop_metrics.json)
+golden=(open_loop_trace.csv closed_loop_trace.csv closed_loop_metrics.json
+  closed_loop_lookahead_trace.csv closed_loop_lookahead_metrics.json)
 if [ "${update}" = --update ]; then
   for f in "${golden[@]}"; do cp "${work}/${f}" "${fixture}/${f}"; done
   echo "e2e_golden: wrote ${golden[*]} in ${fixture}"

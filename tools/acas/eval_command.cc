@@ -105,6 +105,7 @@ void run_eval(const EvalArgs& a) {
   const offline::PolicyFactory& policy = loaded->policy;
   nlohmann::json policy_json = loaded->description;
   const std::string described = policy_json["policy"];
+  const int column = std::max(kPolicyColumn, static_cast<int>(described.size()) + 2);
 
   std::vector<offline::ActionTrace> traces;
   const offline::Metrics equipped =
@@ -116,13 +117,13 @@ void run_eval(const EvalArgs& a) {
   std::cout << std::setprecision(4) << "\n"
             << a.encounters << ": " << equipped.encounters << " encounters"
             << (a.open_loop ? ", open loop (advisories not flown)" : "") << "\n"
-            << std::left << std::setw(kPolicyColumn) << "policy" << std::setw(28)
-            << "P(NMAC) [95% CI]" << std::setw(28) << "P(Alert)"
+            << std::left << std::setw(column) << "policy" << std::setw(28) << "P(NMAC) [95% CI]"
+            << std::setw(28) << "P(Alert)"
             << "P(Reversal)\n"
-            << std::setw(kPolicyColumn) << described << std::setw(28)
-            << cell(equipped.p[offline::kNmac]) << std::setw(28)
-            << cell(equipped.p[offline::kAlert]) << cell(equipped.p[offline::kReversal]) << "\n"
-            << std::setw(kPolicyColumn) << "unequipped (always COC)" << std::setw(28)
+            << std::setw(column) << described << std::setw(28) << cell(equipped.p[offline::kNmac])
+            << std::setw(28) << cell(equipped.p[offline::kAlert])
+            << cell(equipped.p[offline::kReversal]) << "\n"
+            << std::setw(column) << "unequipped (always COC)" << std::setw(28)
             << cell(unequipped.p[offline::kNmac]) << std::setw(28)
             << cell(unequipped.p[offline::kAlert]) << cell(unequipped.p[offline::kReversal])
             << "\n";
