@@ -2,7 +2,7 @@
 # One export recipe: `acas eval` of a float model flies the network that `acas export` seals from
 # it. Evaluating the .fmlp (calibrated on the same encounters) and evaluating the exported blob as
 # the flight computer loads it give the same metrics and the same advisory trace, cycle for
-# cycle. Usage: export_recipe_test.sh ACAS_BINARY MODEL.fmlp
+# cycle; the same with a look-ahead. Usage: export_recipe_test.sh ACAS_BINARY MODEL.fmlp
 set -euo pipefail
 acas=$1
 model=$2
@@ -31,11 +31,40 @@ cmp "${work}/float-model.csv" "${work}/blob.csv" ||
 metrics() { /usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(json.dumps(d["metrics"], sort_keys=True))' "$1"; }
 [ "$(metrics "${work}/float-model.json")" = "$(metrics "${work}/blob.json")" ] ||
   { echo "export_recipe_test: the .fmlp and its exported blob gave different metrics" >&2; exit 1; }
+# The same with a look-ahead: the blob carries its horizon, flies with it, and flies as `acas eval
+# --lookahead` of the .fmlp does; a blob is never flown with another horizon than its own.
+"${acas}" export --model "${model}" --key "${work}/signer.key" --lookahead 5 \
+  --calibration-encounters "${work}/calibration.enc" -o "${work}/policy-la.blob" > "${work}/export-la.log"
+"${acas}" blob inspect "${work}/policy-la.blob" | grep -q '^look-ahead: *5 s$' ||
+  { echo "export_recipe_test: the look-ahead blob's header does not say 5 s" >&2; exit 1; }
+"${acas}" eval --model "${model}" --calibration-set "${work}/calibration.enc" --lookahead 5 \
+  --encounters "${work}/eval.enc" --trace "${work}/float-model-la.csv" \
+  --json "${work}/float-model-la.json" > "${work}/eval-fmlp-la.log"
+"${acas}" eval --model "${work}/policy-la.blob" --pubkey "${work}/signer.pub" \
+  --encounters "${work}/eval.enc" --trace "${work}/blob-la.csv" --json "${work}/blob-la.json" \
+  > "${work}/eval-blob-la.log"
+cmp "${work}/float-model-la.csv" "${work}/blob-la.csv" ||
+  { echo "export_recipe_test: the .fmlp with --lookahead 5 and its look-ahead blob flew different advisories" >&2; exit 1; }
+[ "$(metrics "${work}/float-model-la.json")" = "$(metrics "${work}/blob-la.json")" ] ||
+  { echo "export_recipe_test: the .fmlp with --lookahead 5 and its look-ahead blob gave different metrics" >&2; exit 1; }
+! cmp -s "${work}/blob.csv" "${work}/blob-la.csv" ||
+  { echo "export_recipe_test: the look-ahead changed no advisory on these encounters" >&2; exit 1; }
+if "${acas}" eval --model "${work}/policy-la.blob" --pubkey "${work}/signer.pub" --lookahead 7 \
+  --encounters "${work}/eval.enc" > "${work}/eval-other-horizon.log" 2>&1; then
+  echo "export_recipe_test: a 5 s blob was flown with a 7 s look-ahead" >&2; exit 1
+fi
+grep -q 'flies with a look-ahead of 5 s (its header), not 7 s' "${work}/eval-other-horizon.log" ||
+  { echo "export_recipe_test: the refusal does not say why:" >&2; cat "${work}/eval-other-horizon.log" >&2; exit 1; }
+models=$(dirname "$0")/../../models
+"${acas}" blob verify "${models}/reference-lookahead.blob" --pubkey "${models}/reference-lookahead.pub" \
+  > /dev/null && "${acas}" blob inspect "${models}/reference-lookahead.blob" | grep -q '^look-ahead: *5 s$' ||
+  { echo "export_recipe_test: models/reference-lookahead.blob does not verify with a 5 s look-ahead" >&2; exit 1; }
+
 # One spelling of the advisories: the manifest's output names are the DBC's Action values.
 dbc=$(dirname "$0")/../../schemas/acas.dbc  # the checkout's, beside this script
 dbc_names=$(grep -m1 '^VAL_ .* Action ' "${dbc}" | grep -o '"[^"]*"' | tr -d '"' | tr '\n' ' ' | sed 's/ $//')
 [ -n "${dbc_names}" ] || { echo "export_recipe_test: no Action values in ${dbc}" >&2; exit 1; }
-for blob in "${work}/policy.blob" "$(dirname "$0")/../../models/reference.blob"; do  # and the shipped one
+for blob in "${work}/policy.blob" "${models}/reference.blob" "${models}/reference-lookahead.blob"; do  # and the shipped ones
   "${acas}" blob inspect "${blob}" | sed -n '/^{$/,/^}$/p' > "${work}/manifest.json"
   names=$(/usr/bin/python3 -c 'import json,sys; print(" ".join(json.load(open(sys.argv[1]))["model"]["output_names"]))' "${work}/manifest.json")
   [ "${names}" = "${dbc_names}" ] ||
