@@ -58,7 +58,7 @@ acas_fce_test(emulator_closed_loop
   PUT ${ACAS_E2E_PUT}
   CHECK bash ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_check.sh ${ACAS_E2E_DATA} neon-dot
   CPU cortex-a76
-  TIMEOUT 300)
+  TIMEOUT 180)
 # Faults, one boot: a blob with a flipped bit, frames with a bad CRC or counter, the interface
 # down and up, a track that stops mid-encounter (faults_guest.sh has the phases).
 acas_fce_test(emulator_faults
