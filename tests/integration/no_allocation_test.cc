@@ -277,11 +277,14 @@ TEST(NoAllocation, TwentyThousandPlatformCycles) {
   EXPECT_EQ(stopwatch.cycles(), kCycles);
 }
 
-// The flight core's cycles with a full track table: frames in, 32 observations, one batched
-// inference, the multi-threat rule, the advisory, Q-value and status frames out.
-TEST(NoAllocation, FlightCoreCyclesWithAFullTrackTable) {
+// The flight core's cycles with a full track table: frames in, 32 observations (64 with the
+// blob's look-ahead), one batched inference, the multi-threat rule, the advisory, Q-value and
+// status frames out.
+class NoAllocationFlightCore : public ::testing::TestWithParam<std::uint8_t> {};
+
+TEST_P(NoAllocationFlightCore, CyclesWithAFullTrackTable) {
   const offline::QuantizedModel model = fc::testing::observation_network({64, 64}, 17);
-  const fc::testing::TestBlob blob = fc::testing::make_blob(model);
+  const fc::testing::TestBlob blob = fc::testing::make_blob(model, GetParam());
   std::vector<std::byte> arena(config::kArenaBytes);
   auto core = std::make_unique<fc::FlightCore>();
   fc::CoreConfig config;
@@ -314,6 +317,11 @@ TEST(NoAllocation, FlightCoreCyclesWithAFullTrackTable) {
   EXPECT_EQ(advised, kCycles);
   EXPECT_EQ(frames_out, std::size_t{kCycles} * (fc::kMaxAdvisoryFrames + fc::kStatusFrames));
 }
+
+INSTANTIATE_TEST_SUITE_P(Lookahead, NoAllocationFlightCore, ::testing::Values(0, 5),
+                         [](const ::testing::TestParamInfo<std::uint8_t>& info) {
+                           return "horizon" + std::to_string(info.param) + "s";
+                         });
 
 // The real flight loop in its thread, driven over the Unix transport: both sides together.
 TEST(NoAllocation, FlightLoopCyclesOverTheUnixTransport) {
