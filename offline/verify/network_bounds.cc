@@ -42,10 +42,21 @@ Eigen::VectorXd minimizing_corner(const Eigen::RowVectorXd& f, const Box& box) {
 NetworkBounds::NetworkBounds(const FloatMlp& model)
     : inputs_(model.input_dim()), outputs_(model.output_dim()) {
   for (const DenseLayer& dense : model.layers()) {
-    const Eigen::MatrixXd w = dense.weights.cast<double>();
-    layers_.push_back({w, w.cwiseAbs(), dense.bias.cast<double>()});
-    widest_ = std::max(widest_, w.cols());
+    add(dense.weights.cast<double>(), dense.bias.cast<double>());
   }
+}
+
+NetworkBounds::NetworkBounds(const std::vector<AffineLayer>& layers)
+    : inputs_(layers.front().weights.cols()), outputs_(layers.back().weights.rows()) {
+  for (const AffineLayer& layer : layers) {
+    add(layer.weights, layer.bias);
+  }
+}
+
+void NetworkBounds::add(Eigen::MatrixXd weights, Eigen::VectorXd bias) {
+  widest_ = std::max(widest_, weights.cols());
+  Eigen::MatrixXd magnitude = weights.cwiseAbs();
+  layers_.push_back({std::move(weights), std::move(magnitude), std::move(bias)});
 }
 
 LinearLowerBounds NetworkBounds::substitute(Eigen::MatrixXd a, std::size_t k, bool lower,
@@ -66,18 +77,19 @@ LinearLowerBounds NetworkBounds::substitute(Eigen::MatrixXd a, std::size_t k, bo
     }
     // a now acts on h_{j-1} = ReLU(z_{j-1}): each coefficient takes the side of the relaxation
     // that bounds its term the right way.
-    const Eigen::VectorXd& low = relaxation.lower_slope[j - 1];
-    const Eigen::VectorXd& up = relaxation.upper_slope[j - 1];
-    const Eigen::VectorXd& intercept = relaxation.upper_intercept[j - 1];
+    const LayerRelaxation& r = relaxation.layers[j - 1];
     const Eigen::MatrixXd positive = a.cwiseMax(0.0);
     const Eigen::MatrixXd negative = a.cwiseMin(0.0);
     const Eigen::MatrixXd& to_upper = lower ? negative : positive;
     const Eigen::MatrixXd& to_lower = lower ? positive : negative;
-    constant.noalias() += to_upper * intercept;
-    constant_magnitude.noalias() += magnitude * intercept.cwiseAbs();
-    a = to_lower * low.asDiagonal();
-    a.noalias() += to_upper * up.asDiagonal();
-    magnitude = magnitude * low.cwiseMax(up).asDiagonal();
+    constant.noalias() += to_upper * r.upper_intercept;
+    constant.noalias() += to_lower * r.lower_intercept;
+    constant_magnitude.noalias() +=
+        magnitude * r.lower_intercept.cwiseAbs().cwiseMax(r.upper_intercept.cwiseAbs());
+    a = to_lower * r.lower_slope.asDiagonal();
+    a.noalias() += to_upper * r.upper_slope.asDiagonal();
+    magnitude =
+        magnitude * r.lower_slope.cwiseAbs().cwiseMax(r.upper_slope.cwiseAbs()).asDiagonal();
   }
   LinearLowerBounds out;
   out.functions.resize(rows, inputs_ + 1);
@@ -90,31 +102,40 @@ LinearLowerBounds NetworkBounds::substitute(Eigen::MatrixXd a, std::size_t k, bo
 }
 
 Relaxation NetworkBounds::relax(const Box& box) const {
+  return relax(box, [](std::size_t, const Eigen::VectorXd& l, const Eigen::VectorXd& u) {
+    const Eigen::Index n = l.size();
+    LayerRelaxation r{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n),
+                      Eigen::VectorXd::Zero(n)};
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (u(i) <= 0.0) {
+        continue;
+      }
+      if (l(i) >= 0.0) {
+        r.lower_slope(i) = r.upper_slope(i) = 1.0;
+        continue;
+      }
+      r.upper_slope(i) = u(i) / (u(i) - l(i));
+      r.upper_intercept(i) = -r.upper_slope(i) * l(i);
+      // Any slope in [0, 1] bounds ReLU from below; the one of smaller area.
+      r.lower_slope(i) = u(i) > -l(i) ? 1.0 : 0.0;
+    }
+    return r;
+  });
+}
+
+Relaxation NetworkBounds::relax(const Box& box, const Activation& activation) const {
   Relaxation r;
   for (std::size_t k = 0; k + 1 < layers_.size(); ++k) {
     const Eigen::Index n = layers_[k].weights.rows();
     const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(n, n);
     const LinearLowerBounds below = substitute(identity, k, true, r, box);
     const LinearLowerBounds above = substitute(identity, k, false, r, box);
-    Eigen::VectorXd low(n), up(n), intercept(n);
+    Eigen::VectorXd l(n), u(n);
     for (Eigen::Index i = 0; i < n; ++i) {
-      const double l = minimum(below.functions.row(i), box) - below.margin(i);
-      const double u = maximum(above.functions.row(i), box) + above.margin(i);
-      if (u <= 0.0) {
-        low(i) = up(i) = intercept(i) = 0.0;
-      } else if (l >= 0.0) {
-        low(i) = up(i) = 1.0;
-        intercept(i) = 0.0;
-      } else {
-        up(i) = u / (u - l);
-        intercept(i) = -up(i) * l;
-        // Any slope in [0, 1] bounds ReLU from below; the one of smaller area.
-        low(i) = u > -l ? 1.0 : 0.0;
-      }
+      l(i) = minimum(below.functions.row(i), box) - below.margin(i);
+      u(i) = maximum(above.functions.row(i), box) + above.margin(i);
     }
-    r.lower_slope.push_back(std::move(low));
-    r.upper_slope.push_back(std::move(up));
-    r.upper_intercept.push_back(std::move(intercept));
+    r.layers.push_back(activation(k, l, u));
   }
   return r;
 }

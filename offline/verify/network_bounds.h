@@ -8,10 +8,14 @@
 //
 // The arithmetic is double on the network's float32 weights (exact in double); every bound comes
 // with a margin that covers its rounding, so that a bound less its margin is sound for the exact
-// network (offline/verify/README.md, "Soundness").
+// network (offline/verify/README.md, "Soundness"). The same substitution serves the integer
+// network of a blob (integer_verifier.h): its layers are exact integer affine maps, and its
+// activation, the requantization, is relaxed by the caller with intercepts on both sides.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "offline/model/float_mlp.h"
@@ -22,10 +26,24 @@ namespace acas::offline::verify {
 // One linear function of the inputs per row: row . [x; 1].
 using LinearFunctions = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// The relaxation of every hidden ReLU over one box: lower slope a (h >= a z), upper slope s and
-// intercept t (h <= s z + t).
+// The relaxation of one hidden layer's activations over one box, per row:
+// lower_slope z + lower_intercept <= h <= upper_slope z + upper_intercept, slopes >= 0.
+struct LayerRelaxation {
+  Eigen::VectorXd lower_slope, lower_intercept, upper_slope, upper_intercept;
+};
 struct Relaxation {
-  std::vector<Eigen::VectorXd> lower_slope, upper_slope, upper_intercept;
+  std::vector<LayerRelaxation> layers;
+};
+
+// Relaxes hidden layer k's activations, given bounds l <= z <= u of its pre-activations over the
+// box (margins included). Called for k = 0, 1, ... in order.
+using Activation = std::function<LayerRelaxation(std::size_t k, const Eigen::VectorXd& l,
+                                                 const Eigen::VectorXd& u)>;
+
+// One affine layer z = weights h + bias, exact in double.
+struct AffineLayer {
+  Eigen::MatrixXd weights;
+  Eigen::VectorXd bias;
 };
 
 // c_r . y >= functions.row(r) . [x; 1] - margin(r) at every input of the box.
@@ -38,12 +56,16 @@ class NetworkBounds {
  public:
   // The network from its normalised inputs to its raw outputs (before the output affine).
   explicit NetworkBounds(const FloatMlp& model);
+  // Layers whose hidden activations the caller's Activation relaxes.
+  explicit NetworkBounds(const std::vector<AffineLayer>& layers);
 
   Eigen::Index inputs() const { return inputs_; }
   Eigen::Index outputs() const { return outputs_; }
 
+  // ReLU activations.
   Relaxation relax(const Box& box) const;
-  // One row of c per constraint, over the outputs.
+  Relaxation relax(const Box& box, const Activation& activation) const;
+  // One row of c per constraint, over the outputs (the last layer's pre-activations).
   LinearLowerBounds lower_bounds(const Relaxation& relaxation, const Box& box,
                                  const Eigen::MatrixXd& c) const;
 
@@ -52,6 +74,7 @@ class NetworkBounds {
     Eigen::MatrixXd weights, magnitude;
     Eigen::VectorXd bias;
   };
+  void add(Eigen::MatrixXd weights, Eigen::VectorXd bias);
   // Rows of `a`, linear forms of layer k's pre-activations, as linear functions of the inputs
   // that bound them from below (or above), with their rounding margins.
   LinearLowerBounds substitute(Eigen::MatrixXd a, std::size_t k, bool lower,

@@ -68,7 +68,8 @@ double brute_force_maximum(Armed& a, int z0_lo, int z0_hi, int z1_lo, int z1_hi)
 // Over every point of a small quantized box, the verifier's answer is the brute force's: with
 // the threshold at the maximum, `>=` is violated (at a point the engine confirms) and `>` holds.
 // Exact, not approximate: the integer network is decided as the engine computes it.
-void cross_check(Armed& a, int steps0, int steps1) {
+// `holds_boxes`: the boxes the `holds` took.
+void cross_check(Armed& a, int steps0, int steps1, std::size_t* holds_boxes = nullptr) {
   const double s = a.view.input.scale;
   // The box [k - 0.4, k + steps + 0.4] steps: its quantized points are k .. k + steps.
   const int k0 = -steps0 / 3;
@@ -90,6 +91,9 @@ void cross_check(Armed& a, int steps0, int steps1) {
   const Property beyond = difference_property(lo0, hi0, lo1, hi1, top, true);
   const IntegerVerifyResult holds = verify_integer(a.view, a.engine, beyond, units, {});
   EXPECT_EQ(holds.result.verdict, Verdict::kHolds) << holds.result.reason;
+  if (holds_boxes != nullptr) {
+    *holds_boxes = holds.result.boxes;
+  }
 }
 
 TEST(IntegerVerifier, AgreesWithBruteForceOverEveryPointOfASmallBoxInt8) {
@@ -112,6 +116,19 @@ TEST(IntegerVerifier, AgreesWithBruteForceOnSaturatingNetworks) {
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     Armed a(harness::random_network({2, 8, 8, 2}, seed, harness::Values::kSaturating));
     cross_check(a, 30, 30);
+  }
+}
+
+// Deeper networks over boxes of 360,000 points: the bounds substituted back through the
+// requantizations prove the maximum in 85, 625 and 807 boxes (seeds 1-3), where the interval
+// bounds of the first version took 109,369, 20,141 and 77,215. A regression of their strength
+// fails here.
+TEST(IntegerVerifier, BackSubstitutionDecidesWideBoxesInFewBoxes) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Armed a(harness::random_network16({2, 32, 32, 32, 32, 2}, seed));
+    std::size_t boxes = 0;
+    cross_check(a, 599, 599, &boxes);
+    EXPECT_LE(boxes, 2000U) << "seed " << seed;
   }
 }
 
