@@ -1,6 +1,7 @@
 #include "offline/llcem/generator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -13,10 +14,12 @@ namespace acas::offline::llcem {
 
 namespace {
 
-// A candidate the model cannot place (no closest approach) is drawn again from the same stream;
-// one in a hundred is already far more than the model gives, a hundred in a row is a broken
-// model or dynamics config.
+// A candidate the model cannot place (no closest approach), or that no one flies (below ground,
+// inside an NMAC from the start), is drawn again from the same stream; one in a thousand is
+// already far more than the model gives, a hundred in a row is a broken model or dynamics config.
 constexpr int kMaxAttempts = 100;
+// Rounding of the raised speed limit, so that a set records a round number.
+constexpr double kSpeedLimitStepFtS = 100.0;
 
 }  // namespace
 
@@ -74,6 +77,7 @@ double LlcemSource::model_share(std::optional<double> fraction) const {
 
 LlcemDraw LlcemSource::draw(std::uint64_t seed, std::uint64_t id, double model_share) const {
   CounterRng rng(seed, id);
+  Redraws redrawn;
   for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
     LlcemDraw d;
     d.from_nmac_cell = model_share < 1.0 && !rng.bernoulli(model_share);
@@ -84,6 +88,15 @@ LlcemDraw LlcemSource::draw(std::uint64_t seed, std::uint64_t id, double model_s
     std::optional<Encounter> e =
         to_encounter(d.sample, sampler_, roles_, config_.tca_s, dynamics_, rng, d.tca);
     if (!e) {
+      ++redrawn.no_closest_approach;
+      continue;
+    }
+    if (d.tca.lowest_up_ft < 0.0) {
+      ++redrawn.below_ground;
+      continue;
+    }
+    if (EncounterRun(*e, dynamics_).state().nmac) {
+      ++redrawn.nmac_at_start;
       continue;
     }
     // p / q for q = share * p + (1 - share) * q_cell, where q_cell = p * [in the cell] / L and
@@ -99,12 +112,17 @@ LlcemDraw LlcemSource::draw(std::uint64_t seed, std::uint64_t id, double model_s
     e->weight = 1.0 / (model_share + cell_ratio);
     e->nominal_nmac = unequipped_nmac(*e, dynamics_);
     d.encounter = std::move(*e);
+    d.redrawn = redrawn;
     return d;
   }
-  throw std::runtime_error("LLCEM encounter " + std::to_string(id) + " of seed " +
-                           std::to_string(seed) + ": " + std::to_string(kMaxAttempts) +
-                           " draws in a row had no closest approach (relative speed at TCA below "
-                           "1 ft/s); check the model file and the dynamics' speed limits");
+  throw std::runtime_error(
+      "LLCEM encounter " + std::to_string(id) + " of seed " + std::to_string(seed) + ": " +
+      std::to_string(kMaxAttempts) + " draws in a row were redrawn (" +
+      std::to_string(redrawn.no_closest_approach) +
+      " without a closest approach, relative speed at TCA below 1 ft/s; " +
+      std::to_string(redrawn.below_ground) + " below 0 ft; " +
+      std::to_string(redrawn.nmac_at_start) +
+      " inside an NMAC at t = 0); check the model file and the dynamics' speed limits");
 }
 
 GeneratedSet LlcemSource::generate(std::size_t count, std::optional<double> fraction,
@@ -126,6 +144,20 @@ GeneratedSet LlcemSource::generate(std::size_t count, std::optional<double> frac
                                  request);
 }
 
+DynamicsConfig llcem_set_dynamics(const Model& model, const SamplerConfig& sampler,
+                                  DynamicsConfig dynamics) {
+  double reach_kt = 0.0;
+  for (const AircraftRoles& a : find_roles(model).aircraft) {
+    const std::vector<double>& accel = model.edges[a.accel];
+    const double fastest_accel = std::max(std::fabs(accel.front()), std::fabs(accel.back()));
+    reach_kt = std::max(reach_kt, model.edges[a.speed].back() + fastest_accel * sampler.duration_s);
+  }
+  const double reach_ft_s =
+      std::ceil(reach_kt * kFtSPerKt / kSpeedLimitStepFtS) * kSpeedLimitStepFtS;
+  dynamics.max_speed_ft_s = std::max(dynamics.max_speed_ft_s, reach_ft_s);
+  return dynamics;
+}
+
 LlcemSet generate_llcem_set(const std::string& model_path, const LlcemConfig& config,
                             const DynamicsConfig& dynamics, std::size_t count,
                             std::optional<double> nominal_nmac_fraction, std::uint64_t seed,
@@ -134,10 +166,13 @@ LlcemSet generate_llcem_set(const std::string& model_path, const LlcemConfig& co
   const std::vector<std::uint8_t> bytes = read_file(path);
   const Model model = parse_model(
       std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path);
-  const LlcemSource source(model, config, dynamics);
   LlcemSet set;
+  set.dynamics = llcem_set_dynamics(model, config.sampler, dynamics);
+  const LlcemSource source(model, config, set.dynamics);
   set.generated = source.generate(count, nominal_nmac_fraction, seed, threads);
   set.metadata = to_json(config);
+  // Sets drawn before these rules lack the field (schemas/encounters.md, "What a set keeps").
+  set.metadata["redrawn"] = {"no closest approach", "below 0 ft", "NMAC at t = 0"};
   // The bundled model by its place in the project, not this machine's path: a set made anywhere
   // names the same file, and its SHA-256 checks it.
   set.metadata["model"] = {

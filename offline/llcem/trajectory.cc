@@ -7,8 +7,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "offline/sim/encounter_source.h"
-
 namespace acas::offline::llcem {
 
 namespace {
@@ -91,6 +89,29 @@ Flight flight_of(const Sample& sample, const Sampler& sampler, const AircraftRol
   return f;
 }
 
+struct Flown {
+  AircraftState at_tca;
+  double lowest_up_ft = 0.0;  // over the whole duration, relative to the start
+};
+
+// As offline::fly integrates (so the placement at TCA is exact), and on to the end of the
+// encounter for the lowest altitude, which only the whole flight shows.
+Flown fly_to(const Flight& f, std::uint64_t tca_substeps, std::uint64_t total_substeps,
+             const DynamicsConfig& dynamics) {
+  const double dt = 1.0 / dynamics.substeps;
+  AircraftState s = f.start;
+  Flown flown;
+  for (std::uint64_t k = 0; k < total_substeps; ++k) {
+    if (k == tca_substeps) {
+      flown.at_tca = s;
+    }
+    integrate(s, command_at(f.commands, static_cast<std::uint32_t>(k / dynamics.substeps)), dt,
+              dynamics);
+    flown.lowest_up_ft = std::min(flown.lowest_up_ft, s.up_ft);
+  }
+  return flown;
+}
+
 }  // namespace
 
 Roles find_roles(const Model& m) {
@@ -125,13 +146,15 @@ std::optional<Encounter> to_encounter(const Sample& sample, const Sampler& sampl
   // the dynamics are invariant under rotations and translations, so moving the start moves the
   // whole flown track (SPEC 4.3).
   const std::uint64_t substeps = std::uint64_t{tca_s} * dynamics.substeps;
-  const AircraftState a1 = fly(own.start, own.commands, substeps, dynamics);
-  const AircraftState a2 = fly(intruder.start, intruder.commands, substeps, dynamics);
+  const std::uint64_t total = std::uint64_t{sampler.config().duration_s} * dynamics.substeps;
+  const Flown a1 = fly_to(own, substeps, total, dynamics);
+  const Flown a2 = fly_to(intruder, substeps, total, dynamics);
 
   // In the ownship's frame at TCA (x ahead, y to the right): the relative velocity, and the miss
   // vector across it, on the side chi names.
   const double beta = tca.beta_deg * kDegToRad;
-  const Xy rel_v{a2.speed_ft_s * std::cos(beta) - a1.speed_ft_s, a2.speed_ft_s * std::sin(beta)};
+  const Xy rel_v{a2.at_tca.speed_ft_s * std::cos(beta) - a1.at_tca.speed_ft_s,
+                 a2.at_tca.speed_ft_s * std::sin(beta)};
   const double rel_speed = std::hypot(rel_v.n, rel_v.e);
   if (rel_speed < kMinRelativeSpeedFtS) {
     return std::nullopt;
@@ -144,11 +167,11 @@ std::optional<Encounter> to_encounter(const Sample& sample, const Sampler& sampl
   // The ownship starts at the origin and has heading H at TCA; the intruder heading H + beta and
   // the miss vector from the ownship.
   const double heading = rng.uniform(-kPi, kPi);
-  const double turn1 = heading - a1.track_rad;
-  const double turn2 = heading + beta - a2.track_rad;
-  const Xy p1 = rotate({a1.north_ft, a1.east_ft}, turn1);
+  const double turn1 = heading - a1.at_tca.track_rad;
+  const double turn2 = heading + beta - a2.at_tca.track_rad;
+  const Xy p1 = rotate({a1.at_tca.north_ft, a1.at_tca.east_ft}, turn1);
   const Xy d = rotate(miss, heading);
-  const Xy p2 = rotate({a2.north_ft, a2.east_ft}, turn2);
+  const Xy p2 = rotate({a2.at_tca.north_ft, a2.at_tca.east_ft}, turn2);
   own.start.track_rad = std::remainder(turn1, 2.0 * kPi);
   intruder.start.track_rad = std::remainder(turn2, 2.0 * kPi);
   intruder.start.north_ft = p1.n + d.n - p2.n;
@@ -158,8 +181,10 @@ std::optional<Encounter> to_encounter(const Sample& sample, const Sampler& sampl
   // ownship vmd above it.
   const auto& layer = kLayersFt[tca.layer - 1];
   tca.intruder_up_ft = rng.uniform(layer[0], layer[1]);
-  intruder.start.up_ft = tca.intruder_up_ft - a2.up_ft;
-  own.start.up_ft = tca.intruder_up_ft + tca.vmd_ft - a1.up_ft;
+  intruder.start.up_ft = tca.intruder_up_ft - a2.at_tca.up_ft;
+  own.start.up_ft = tca.intruder_up_ft + tca.vmd_ft - a1.at_tca.up_ft;
+  tca.lowest_up_ft =
+      std::min(own.start.up_ft + a1.lowest_up_ft, intruder.start.up_ft + a2.lowest_up_ft);
 
   Encounter e;
   e.duration_s = sampler.config().duration_s;

@@ -39,7 +39,8 @@ struct Roles {
 // one has the wrong kind (numeric / categorical, bins of L and chi).
 Roles find_roles(const Model& model);
 
-// What a sample asks for at TCA, in the simulator's units.
+// What a sample asks for at TCA, in the simulator's units, and the lowest altitude that placing
+// it there gives.
 struct TcaGeometry {
   double hmd_ft = 0.0;
   double vmd_ft = 0.0;
@@ -47,6 +48,8 @@ struct TcaGeometry {
   int chi = 1;
   std::uint32_t layer = 1;
   double intruder_up_ft = 0.0;  // drawn within the layer (SPEC 4.4, [LL] behaviour)
+  // Of either aircraft on its own commands, at every substep from t = 0 to the end.
+  double lowest_up_ft = 0.0;
 };
 
 // The encounter of `sample`, its duration the sampler's, TCA at tca_s: one draw of the ownship's

@@ -22,9 +22,10 @@ class TrainingEncounters {
   Encounter draw(std::uint64_t seed, std::uint64_t id) const;
 
   // The first draw from `id` on that is not over before its first decision, and `id` moved past
-  // it: an LLCEM draw can start inside an NMAC (about 1 in 8,000 at a training NMAC rate of
-  // 0.95), which leaves no transition to learn from. Throws std::runtime_error after 1,000 such
-  // draws in a row (a config whose encounters all end at once).
+  // it: such a draw leaves no transition to learn from (the LLCEM source redraws those that
+  // start inside an NMAC itself, and uniform starts lie 2000 ft apart). Throws
+  // std::runtime_error after 1,000 such draws in a row (a config whose encounters all end at
+  // once).
   Encounter draw_playable(std::uint64_t seed, std::uint64_t& id) const;
 
  private:

@@ -288,6 +288,7 @@ StudyStore create_study(const std::filesystem::path& study, const StudyConfig& c
           "", llcem::LlcemConfig{}, c.training.dynamics, c.evaluation.count,
           c.evaluation.nominal_nmac_fraction, c.evaluation.seed, 0);
       generated = std::move(drawn.generated);
+      set.metadata["dynamics"] = to_json(drawn.dynamics);  // speed limit raised for the model
       set.metadata["llcem"] = std::move(drawn.metadata);
     } else {
       generated =

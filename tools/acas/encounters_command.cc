@@ -41,6 +41,7 @@ offline::GeneratedSet generate_llcem(const GenerateArgs& a, const offline::Dynam
   config.nmac_method = offline::llcem::nmac_method_from_string(a.nmac_method);
   offline::llcem::LlcemSet set = offline::llcem::generate_llcem_set(
       a.model, config, dynamics, a.count, a.fraction, a.seed, a.threads);
+  metadata["dynamics"] = offline::to_json(set.dynamics);  // speed limit raised for the model
   metadata["llcem"] = std::move(set.metadata);
   return std::move(set.generated);
 }

@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <utility>
 
 #include "offline/sim/closed_loop.h"
 #include "tests/unit/offline/llcem/cor_v1_model.h"
@@ -73,11 +75,12 @@ TEST(LlcemEncounters, GeometryAtTcaIsTheSamples) {
 }
 
 TEST(LlcemEncounters, SimulatorFliesTheSampledRates) {
-  const DynamicsConfig dynamics;
+  // Under a set's dynamics, whose speed limit no sampled speed reaches.
+  const DynamicsConfig dynamics = llcem_set_dynamics(cor_v1(), {}, {});
   const LlcemSource source(cor_v1(), {}, dynamics);
   const Roles& r = source.roles();
   const Sampler& s = source.sampler();
-  int clamped_speed = 0;
+  int fast = 0;
   for (std::uint64_t id = 0; id < 200; ++id) {
     const LlcemDraw d = source.draw(4, id);
     const Encounter& e = d.encounter;
@@ -85,14 +88,10 @@ TEST(LlcemEncounters, SimulatorFliesTheSampledRates) {
     const double v0 = s.value(d.sample, r.aircraft[0].speed, 0) * kFtSPerKt;
     const double vz0 = e.ownship.vz_ft_s;
     const double accel = s.value(d.sample, r.aircraft[0].accel, 0) * kFtSPerKt;
-    // Horizontal speed sqrt(v^2 - hdot^2) within the simulator's limits.
+    // Horizontal speed sqrt(v^2 - hdot^2), the model's top bins included.
     const double expected0 = std::sqrt(v0 * v0 - vz0 * vz0);
-    if (expected0 > dynamics.max_speed_ft_s) {
-      ++clamped_speed;
-      EXPECT_EQ(a.speed_ft_s, dynamics.max_speed_ft_s);
-    } else {
-      EXPECT_NEAR(a.speed_ft_s, expected0, 1e-4);  // vz0 rounded to the command's f32
-    }
+    EXPECT_NEAR(a.speed_ft_s, expected0, 1e-4);  // vz0 rounded to the command's f32
+    fast += expected0 > DynamicsConfig{}.max_speed_ft_s ? 1 : 0;
     for (std::uint32_t t = 0; t < e.duration_s; ++t) {
       const AircraftState before = a;
       const Command command = command_at(e.ownship_commands, t);
@@ -102,10 +101,8 @@ TEST(LlcemEncounters, SimulatorFliesTheSampledRates) {
       // Turn rate: exactly the sampled one (the simulator has no turn-rate limit of its own).
       const double turned = wrap_deg((a.track_rad - before.track_rad) * 180.0 / std::numbers::pi);
       EXPECT_NEAR(turned, s.value(d.sample, r.aircraft[0].turn_rate, t), 1e-5);
-      // Speed: the sampled acceleration until a limit holds it.
-      const double speed =
-          std::clamp(before.speed_ft_s + accel, dynamics.min_speed_ft_s, dynamics.max_speed_ft_s);
-      EXPECT_NEAR(a.speed_ft_s, speed, 1e-4);
+      // Speed: the sampled acceleration, held only by the lower limit.
+      EXPECT_NEAR(a.speed_ft_s, std::max(before.speed_ft_s + accel, dynamics.min_speed_ft_s), 1e-4);
       // Vertical rate: towards the sampled one (ft/min / 60, within 45 deg of flight path) at the
       // simulator's vertical acceleration.
       const double target = std::clamp(s.value(d.sample, r.aircraft[0].vz, t) / 60.0,
@@ -114,8 +111,82 @@ TEST(LlcemEncounters, SimulatorFliesTheSampledRates) {
       EXPECT_LE(std::fabs(a.vz_ft_s - before.vz_ft_s), dynamics.vertical_accel_ft_s2 + 1e-9);
     }
   }
-  std::printf("200 ownships: %d start above the simulator's %.0f ft/s\n", clamped_speed,
-              dynamics.max_speed_ft_s);
+  std::printf("200 ownships: %d start above the default limit of %.0f ft/s\n", fast,
+              DynamicsConfig{}.max_speed_ft_s);
+  EXPECT_GT(fast, 0);  // the top bins are in the sample, not only possible
+}
+
+TEST(LlcemEncounters, SetDynamicsCoverTheModelsSpeeds) {
+  // cor_v1: 600 kt plus 5 kt/s for 50 s is 1434.6 ft/s, rounded up.
+  EXPECT_EQ(llcem_set_dynamics(cor_v1(), {}, {}).max_speed_ft_s, 1500.0);
+  SamplerConfig short_run;
+  short_run.duration_s = 10;  // 600 kt + 50 kt = 1097 ft/s
+  EXPECT_EQ(llcem_set_dynamics(cor_v1(), short_run, {}).max_speed_ft_s, 1100.0);
+  DynamicsConfig faster;
+  faster.max_speed_ft_s = 2000.0;
+  faster.min_speed_ft_s = 80.0;
+  const DynamicsConfig kept = llcem_set_dynamics(cor_v1(), {}, faster);
+  EXPECT_EQ(kept.max_speed_ft_s, 2000.0);
+  EXPECT_EQ(kept.min_speed_ft_s, 80.0);
+
+  // A set is drawn under them and says so, with the redraw rules it was drawn by.
+  const LlcemSet set =
+      generate_llcem_set(ACAS_LLCEM_TEST_MODEL, {}, DynamicsConfig{}, 20, std::nullopt, 7, 1);
+  EXPECT_EQ(set.dynamics.max_speed_ft_s, 1500.0);
+  EXPECT_EQ(set.metadata.at("redrawn").size(), 3U);
+  const LlcemSource source(cor_v1(), {}, set.dynamics);
+  EXPECT_EQ(set.generated.encounters[5].ownship.north_ft, 0.0);
+  EXPECT_EQ(set.generated.encounters[5].intruder.east_ft,
+            source.draw(7, 5).encounter.intruder.east_ft);
+}
+
+// The lowest altitude either aircraft reaches on its own commands, at every substep.
+double lowest_altitude(const Encounter& e, const DynamicsConfig& dynamics) {
+  double lowest = std::min(e.ownship.up_ft, e.intruder.up_ft);
+  for (const auto& [start, commands] :
+       {std::pair{e.ownship, &e.ownship_commands}, std::pair{e.intruder, &e.intruder_commands}}) {
+    AircraftState a = start;
+    for (std::uint32_t t = 0; t < e.duration_s; ++t) {
+      for (std::uint32_t k = 0; k < dynamics.substeps; ++k) {
+        integrate(a, command_at(*commands, t), 1.0 / dynamics.substeps, dynamics);
+        lowest = std::min(lowest, a.up_ft);
+      }
+    }
+  }
+  return lowest;
+}
+
+TEST(LlcemEncounters, RedrawsWhatNoOneFlies) {
+  const DynamicsConfig dynamics = llcem_set_dynamics(cor_v1(), {}, {});
+  const LlcemSource source(cor_v1(), {}, dynamics);
+  // Candidates whose first draw flies an aircraft below 0 ft (seed 7, from the model; 139 of
+  // 400,149 draws there) or starts inside an NMAC (10 there; the last one at the held-out
+  // set's seed, a model draw of weight 2 in the NMAC stratum under the old rules).
+  struct Case {
+    std::uint64_t seed, id;
+    double share;
+    bool below_ground;
+  };
+  for (const Case c : {Case{7, 1776, 1.0, true}, Case{7, 3498, 1.0, true},
+                       Case{20261221, 476, 0.5, true}, Case{7, 52561, 1.0, false},
+                       Case{7, 89859, 1.0, false}, Case{20261221, 39457, 0.5, false}}) {
+    const LlcemDraw d = source.draw(c.seed, c.id, c.share);
+    const Encounter& e = d.encounter;
+    EXPECT_EQ(d.redrawn.below_ground > 0, c.below_ground) << c.id;
+    EXPECT_EQ(d.redrawn.nmac_at_start > 0, !c.below_ground) << c.id;
+    EXPECT_EQ(d.redrawn.no_closest_approach, 0U) << c.id;
+    const double lowest = lowest_altitude(e, dynamics);
+    EXPECT_GE(lowest, 0.0) << c.id;
+    EXPECT_NEAR(d.tca.lowest_up_ft, lowest, 1e-6) << c.id;  // flown from the origin, then moved
+    EXPECT_FALSE(EncounterRun(e, dynamics).done()) << c.id;
+    EXPECT_EQ(e.id, c.id);
+  }
+  // A draw kept at once is the draw the old rules kept: the stream is not disturbed.
+  const LlcemDraw kept = source.draw(7, 1775);
+  EXPECT_EQ(kept.redrawn.below_ground + kept.redrawn.nmac_at_start, 0U);
+  CounterRng rng(7, 1775);
+  const Sample again = source.sampler().sample(rng);
+  EXPECT_EQ(again.bins, kept.sample.bins);
 }
 
 TEST(LlcemEncounters, SameSeedAndIdSameEncounterAnyThreadCount) {

@@ -63,24 +63,22 @@ TEST(TrainingEncounters, TheConfigReadsAndWritesTheSource) {
                std::runtime_error);
 }
 
-// At a training NMAC rate of 0.95, seed 3, draw 9523 is the first that starts inside an NMAC:
-// nothing to decide. The trainer takes its episodes from draw_playable, which passes over it
-// (stepping such a run threw, and failed study runs at high training NMAC rates).
-TEST(TrainingEncounters, PlayableDrawsPassOverEncountersThatStartInsideAnNmac) {
+// At a training NMAC rate of 0.95, seed 3, draw 9523 started inside an NMAC: nothing to decide
+// (stepping such a run threw, and failed study runs at high training NMAC rates). The LLCEM
+// source now redraws such draws from the same stream (schemas/encounters.md, "What a set
+// keeps"), so the trainer's draw_playable takes every LLCEM id in turn.
+TEST(TrainingEncounters, LlcemEpisodesNeverStartInsideAnNmac) {
   TrainConfig c;
   c.source.kind = EncounterSourceKind::kLlcem;
   c.source.nmac_rate = 0.95;
   const TrainingEncounters source(c);
-  ASSERT_TRUE(EncounterRun(source.draw(3, 9523), c.dynamics).done());
-  ASSERT_TRUE(EncounterRun(source.draw(3, 9523), c.dynamics).state().nmac);
+  EXPECT_FALSE(EncounterRun(source.draw(3, 9523), c.dynamics).done());
   std::uint64_t id = 9522;
-  const Encounter before = source.draw_playable(3, id);
-  EXPECT_EQ(id, 9523u);  // 9522 was playable
-  EXPECT_EQ(before.intruder.north_ft, source.draw(3, 9522).intruder.north_ft);
-  const Encounter after = source.draw_playable(3, id);
-  EXPECT_EQ(id, 9525u);  // 9523 passed over, 9524 taken
-  EXPECT_EQ(after.intruder.north_ft, source.draw(3, 9524).intruder.north_ft);
-  EXPECT_FALSE(EncounterRun(after, c.dynamics).done());
+  for (std::uint64_t expected = 9522; expected < 9526; ++expected) {
+    const Encounter e = source.draw_playable(3, id);
+    EXPECT_EQ(id, expected + 1);
+    EXPECT_EQ(e.intruder.north_ft, source.draw(3, expected).intruder.north_ft);
+  }
 }
 
 }  // namespace
