@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "offline/verify/network_bounds.h"
+#include "offline/verify/refutation.h"
 
 namespace acas::offline::verify {
 namespace {
@@ -45,17 +46,7 @@ class Search {
         options_(options),
         threads_(std::max(
             1U, options.threads != 0 ? options.threads : std::thread::hardware_concurrency())) {
-    std::size_t rows = 0;
-    for (const Conjunction& term : property.unsafe) {
-      rows += term.size();
-    }
-    constraints_.resize(static_cast<Eigen::Index>(rows), property.outputs);
-    Eigen::Index row = 0;
-    for (const Conjunction& term : property.unsafe) {
-      for (const LinearConstraint& c : term) {
-        constraints_.row(row++) = c.coefficients.transpose();
-      }
-    }
+    constraints_ = constraint_rows(property.unsafe, property.outputs);
     for (const Box& b : property.regions) {
       pending_.push_back(b);
       widths_.push_back(b.hi - b.lo);
@@ -192,43 +183,14 @@ class Search {
 
   Outcome bound(const Box& box) const {
     Outcome o;
-    const LinearLowerBounds lower = bounds_.lower_bounds(bounds_.relax(box), box, constraints_);
-    std::vector<Eigen::VectorXd> candidates{0.5 * (box.lo + box.hi)};
-    double best_gap = -std::numeric_limits<double>::infinity();
-    Eigen::RowVectorXd best_row;
-    Eigen::Index row = 0;
-    for (const Conjunction& term : property_.unsafe) {
-      bool refuted = false;
-      double term_gap = -std::numeric_limits<double>::infinity();
-      Eigen::RowVectorXd term_row;
-      Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(box.lo.size() + 1);
-      for (const LinearConstraint& c : term) {
-        const Eigen::RowVectorXd f = lower.functions.row(row);
-        // How far the least value of c . y stays above the bound: > 0 refutes the constraint.
-        const double gap = minimum(f, box) - lower.margin(row) - c.bound;
-        ++row;
-        if (gap > 0.0) {
-          refuted = true;
-        }
-        sum += f;
-        if (gap > term_gap) {
-          term_gap = gap;
-          term_row = f;
-        }
-      }
-      if (refuted) {
-        continue;
-      }
-      candidates.push_back(minimizing_corner(sum, box));
-      if (term_gap > best_gap) {
-        best_gap = term_gap;
-        best_row = term_row;
-      }
-    }
-    if (best_row.size() == 0) {
+    const Refutation r = refute(bounds_, constraints_, property_.unsafe, box);
+    if (r.safe) {
       o.safe = true;
       return o;
     }
+    std::vector<Eigen::VectorXd> candidates{0.5 * (box.lo + box.hi)};
+    candidates.insert(candidates.end(), r.corners.begin(), r.corners.end());
+    const Eigen::RowVectorXd& best_row = r.live_row;
     for (const Eigen::VectorXd& x : candidates) {
       if (try_point(x, box, o)) {
         return o;

@@ -33,6 +33,19 @@ bool in_region(const Property& p, const Eigen::VectorXd& x) {
   return false;
 }
 
+std::vector<Conjunction> to_raw_outputs(std::vector<Conjunction> unsafe, const FloatMlp& model) {
+  // c . (scale * raw + offset) <= d  <=>  (c * scale) . raw <= d - c . offset
+  const Eigen::VectorXd scale = model.output().scale.cast<double>();
+  const Eigen::VectorXd offset = model.output().offset.cast<double>();
+  for (Conjunction& term : unsafe) {
+    for (LinearConstraint& c : term) {
+      c.bound -= c.coefficients.dot(offset);
+      c.coefficients = c.coefficients.cwiseProduct(scale);
+    }
+  }
+  return unsafe;
+}
+
 Property to_network_units(const Property& physical, const FloatMlp& model) {
   if (physical.inputs != model.input_dim() || physical.outputs != model.output_dim()) {
     throw std::invalid_argument(physical.source + " speaks of " + std::to_string(physical.inputs) +
@@ -67,15 +80,7 @@ Property to_network_units(const Property& physical, const FloatMlp& model) {
     throw std::invalid_argument(physical.source +
                                 ": the input region lies outside the network's input range");
   }
-  // c . (scale * raw + offset) <= d  <=>  (c * scale) . raw <= d - c . offset
-  const Eigen::VectorXd scale = model.output().scale.cast<double>();
-  const Eigen::VectorXd offset = model.output().offset.cast<double>();
-  for (Conjunction& term : p.unsafe) {
-    for (LinearConstraint& c : term) {
-      c.bound -= c.coefficients.dot(offset);
-      c.coefficients = c.coefficients.cwiseProduct(scale);
-    }
-  }
+  p.unsafe = to_raw_outputs(physical.unsafe, model);
   return p;
 }
 

@@ -49,5 +49,7 @@ bool in_region(const Property& p, const Eigen::VectorXd& x);
 // Throws std::invalid_argument when the counts differ from the model's or the region lies
 // outside its input range.
 Property to_network_units(const Property& physical, const FloatMlp& model);
+// The unsafe set alone: stated over the reported outputs, to the same over the raw ones.
+std::vector<Conjunction> to_raw_outputs(std::vector<Conjunction> unsafe, const FloatMlp& model);
 
 }  // namespace acas::offline::verify

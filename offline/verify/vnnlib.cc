@@ -137,8 +137,11 @@ struct PartialBox {
 
 class Builder {
  public:
-  Builder(const Reader& reader, std::vector<Node> nodes, std::string source)
-      : reader_(reader), nodes_(std::move(nodes)), source_(std::move(source)) {}
+  Builder(const Reader& reader, std::vector<Node> nodes, std::string source, bool region_only)
+      : reader_(reader),
+        nodes_(std::move(nodes)),
+        source_(std::move(source)),
+        region_only_(region_only) {}
 
   Property build() {
     for (const Node& n : nodes_) {
@@ -150,7 +153,14 @@ class Builder {
       }
     }
     check_numbering(Kind::kInput, "X");
-    check_numbering(Kind::kOutput, "Y");
+    if (region_only_) {
+      if (outputs_ > 0) {
+        reader_.fail(nodes_.front().line,
+                     "a region declares no Y_j (the property that reads it fixes the outputs)");
+      }
+    } else {
+      check_numbering(Kind::kOutput, "Y");
+    }
     Property p;
     p.inputs = inputs_;
     p.outputs = outputs_;
@@ -176,7 +186,7 @@ class Builder {
         any_output = true;
       }
     }
-    if (!any_output) {
+    if (!any_output && !region_only_) {
       reader_.fail(last_line, "no assertion over the outputs (the unsafe set would be everything)");
     }
     for (const PartialBox& b : boxes) {
@@ -440,11 +450,12 @@ class Builder {
   std::map<std::string, Variable> variables_;
   Eigen::Index inputs_ = 0;
   Eigen::Index outputs_ = 0;
+  bool region_only_ = false;
 };
 
 }  // namespace
 
-Property parse_vnnlib(const std::string& text, const std::string& source) {
+Property parse_vnnlib(const std::string& text, const std::string& source, bool region_only) {
   Reader reader(text, source);
   std::vector<Node> nodes = reader.read_all();
   for (const Node& n : nodes) {
@@ -452,17 +463,17 @@ Property parse_vnnlib(const std::string& text, const std::string& source) {
       reader.fail(n.line, "expected a command in parentheses");
     }
   }
-  return Builder(reader, std::move(nodes), source).build();
+  return Builder(reader, std::move(nodes), source, region_only).build();
 }
 
-Property read_vnnlib(const std::filesystem::path& path) {
+Property read_vnnlib(const std::filesystem::path& path, bool region_only) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw std::runtime_error(path.string() + ": cannot open the property file");
   }
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_vnnlib(text.str(), path.string());
+  return parse_vnnlib(text.str(), path.string(), region_only);
 }
 
 }  // namespace acas::offline::verify

@@ -20,8 +20,10 @@
 
 namespace acas::offline::verify {
 
-// Throws std::runtime_error with the one-line message above.
-Property parse_vnnlib(const std::string& text, const std::string& source);
-Property read_vnnlib(const std::filesystem::path& path);
+// Throws std::runtime_error with the one-line message above. With `region_only` the file states an
+// input region alone, for a property whose outputs its reader fixes (acas verify --mirror): it
+// declares no Y_j and asserts nothing over outputs; the Property has no unsafe conjunction.
+Property parse_vnnlib(const std::string& text, const std::string& source, bool region_only = false);
+Property read_vnnlib(const std::filesystem::path& path, bool region_only = false);
 
 }  // namespace acas::offline::verify

@@ -12,7 +12,10 @@
 #include "offline/nnet/nnet_reader.h"
 #include "offline/verify/float_verifier.h"
 #include "offline/verify/integer_verifier.h"
+#include "offline/verify/state_verifier.h"
+#include "offline/verify/symmetry.h"
 #include "offline/verify/vnnlib.h"
+#include "runtime/core/advisory/actions.h"
 #include "tools/acas/blob_proof.h"
 #include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
@@ -23,6 +26,8 @@ namespace {
 struct VerifyArgs {
   std::string model, pubkey, property, json_out;
   bool physical = false;
+  bool state = false;
+  bool mirror = false;
   double timeout = 0.0;
   unsigned threads = 0;
 };
@@ -76,7 +81,7 @@ void finish(const VerifyArgs& a, const offline::verify::VerifyResult& r, nlohman
   report["result"] = offline::verify::to_string(r.verdict);
   report["model"] = file_reference(a.model);
   report["property"] = file_reference(a.property);
-  report["units"] = a.physical ? "physical" : "network";
+  report["units"] = a.state || a.mirror ? "state" : a.physical ? "physical" : "network";
   report["boxes"] = r.boxes;
   report["seconds"] = r.seconds;
   if (!r.reason.empty()) {
@@ -158,7 +163,61 @@ void verify_blob(const VerifyArgs& a) {
   finish(a, r.result, report, "the runtime engine on the verified blob");
 }
 
+Eigen::VectorXd to_double(const Eigen::VectorXf& v) {
+  return v.cast<double>();
+}
+
+// A property over encounter states (--state), or the mirror symmetry over a region of them
+// (--mirror), for a float network: the witness is a state, shown with its observation.
+void verify_encounter_states(const VerifyArgs& a) {
+  if (!a.pubkey.empty()) {
+    throw std::invalid_argument(
+        "--state and --mirror decide the float network only; the blob's integer network over "
+        "encounter states is not implemented (drop --pubkey, verify the blob's .fmlp)");
+  }
+  const offline::FloatMlp model = load_network(a.model);
+  const offline::verify::StateProperty property =
+      offline::verify::to_state_property(offline::verify::read_vnnlib(a.property, a.mirror));
+  std::cout << "model " << a.model << ": " << model.input_dim() << " inputs, " << model.num_layers()
+            << " weight layers, " << model.output_dim() << " outputs\n";
+  std::cout << "property " << a.property << " (encounter states through the observation builder"
+            << (a.mirror ? "; the mirror symmetry" : "; reported outputs")
+            << "): " << property.regions.size() << " state box(es), previous advisory "
+            << advisory::action_name(property.advisory.previous_action()) << ", alert "
+            << property.advisory.alert_seconds() << " s\n";
+  const offline::verify::VerifyOptions options{a.timeout, a.threads};
+  const offline::verify::StateVerifyResult r =
+      a.mirror
+          ? offline::verify::verify_symmetry(model, property.regions, property.advisory, options)
+          : offline::verify::verify_state(model, property, options);
+  nlohmann::json report = {{"network", "float"}, {"over", a.mirror ? "mirror" : "state"}};
+  if (r.result.verdict == offline::verify::Verdict::kViolated) {
+    std::vector<WitnessRow> rows{
+        {"counterexample state:       ", "s", "state", to_double(r.result.counterexample)},
+        {"its observation:            ", "x", "observation", to_double(r.observation)}};
+    const Eigen::VectorXd y = to_double(r.result.outputs);
+    if (a.mirror) {
+      const Eigen::Index k = model.output_dim();
+      rows.push_back({"outputs there:              ", "y", "reported_output", y.head(k)});
+      rows.push_back({"outputs at the mirror:      ", "y'", "mirrored_output", y.tail(k)});
+      const auto action = static_cast<std::uint8_t>(model.select(r.result.outputs.head(k)));
+      const auto mirrored = static_cast<std::uint8_t>(model.select(r.result.outputs.tail(k)));
+      std::cout << "advisory " << advisory::action_name(action) << " there, "
+                << advisory::action_name(mirrored) << " at the mirror (not "
+                << advisory::action_name(offline::verify::mirror_action(action)) << ")\n";
+    } else {
+      rows.push_back({"reported outputs there:     ", "y", "reported_output", y});
+    }
+    report_witness(rows, report);
+  }
+  finish(a, r.result, report, "the observation builder and the plain evaluator");
+}
+
 void run_verify(const VerifyArgs& a) {
+  if (a.state || a.mirror) {
+    verify_encounter_states(a);
+    return;
+  }
   if (!a.pubkey.empty()) {
     verify_blob(a);
     return;
@@ -193,6 +252,15 @@ void add_verify_command(CLI::App& app) {
   cmd->add_flag("--physical", a->physical,
                 "The property speaks of physical inputs and reported outputs (a blob's: the "
                 "engine's), not of the normalised inputs and raw outputs (VNN-COMP's convention)");
+  cmd->add_flag("--state", a->state,
+                "The property's inputs are the encounter state the observation builder takes "
+                "(X_0..X_8 ownship velocity, intruder relative position, intruder velocity; X_9 "
+                "the previous advisory, X_10 the alert seconds, fixed), its outputs the reported "
+                "ones (offline/verify/README.md)");
+  cmd->add_flag("--mirror", a->mirror,
+                "Decide the mirror symmetry over the file's region of encounter states (a region "
+                "alone: X_0..X_10 as for --state, no Y_j): the mirrored encounter gives the "
+                "advisory with LEFT and RIGHT swapped");
   cmd->add_option("--timeout", a->timeout,
                   "Give up with unknown after this many seconds (0: never)")
       ->check(CLI::NonNegativeNumber);

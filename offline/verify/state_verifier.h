@@ -1,0 +1,67 @@
+// Properties over the encounter state rather than the observation's 25 features: a box of the
+// nine numbers obs::build_observation takes (observation_bounds.h), with the previous advisory
+// and the alert time fixed, and an unsafe set of the reported outputs. Only observations that
+// some encounter produces are in play, where a box of features also holds combinations no
+// geometry gives.
+//
+// Branch and bound over the STATE box: each box's feature box (observation_bounds) is
+// normalised as the model normalises (in float, mirrored with outward rounding) and the network
+// bounded over it (refutation.h); a box not shown safe has its centre state run through the real
+// builder and the plain evaluator, and is otherwise bisected, which tightens the features'
+// over-approximation too. One thread.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "offline/model/float_mlp.h"
+#include "offline/verify/observation_bounds.h"
+#include "offline/verify/property.h"
+#include "offline/verify/verdict.h"
+#include "runtime/core/advisory/advisory_state.h"
+
+namespace acas::offline::verify {
+
+// A state property's inputs as a VNN-LIB file declares them: X_0..X_8 the state, X_9 the
+// previous advisory's index (0 CLIMB-LEFT ... 4 COC ... 8 DESCEND-RIGHT) and X_10 the seconds
+// the alert has lasted, both fixed (equal bounds, whole numbers).
+inline constexpr Eigen::Index kStatePropertyInputs = 11;
+
+struct StateProperty {
+  std::vector<Box> regions;  // over the kStateCount state variables
+  advisory::AdvisoryState advisory;
+  Eigen::Index outputs = 0;
+  std::vector<Conjunction> unsafe;  // over the reported outputs
+  std::string source;
+};
+
+// Throws std::invalid_argument, naming the file and the variable, for another input count or a
+// previous advisory or alert time that is not fixed to a valid whole number.
+StateProperty to_state_property(const Property& stated);
+
+struct StateVerifyResult {
+  VerifyResult result;          // a counterexample is a state (kStateCount floats)
+  Eigen::VectorXf observation;  // the builder's observation of it
+};
+
+// The search itself, for any network over the observation: `unsafe` over its reported outputs.
+// `violates` decides a candidate state by plain evaluation (the real builder, the network's
+// evaluator) and writes the outputs it shows; only a state it confirms is a counterexample.
+struct StateSearch {
+  const FloatMlp* network = nullptr;
+  std::vector<Box> regions;
+  advisory::AdvisoryState advisory;
+  std::vector<Conjunction> unsafe;
+  std::function<bool(const State&, Eigen::VectorXf& outputs)> violates;
+};
+StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& options);
+
+// The property for `model`: a counterexample's observation, evaluated by FloatMlp::forward_one,
+// meets the unsafe set. Throws std::invalid_argument when the model does not take the
+// observation or the output counts differ.
+StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& property,
+                               const VerifyOptions& options);
+
+}  // namespace acas::offline::verify
