@@ -129,15 +129,19 @@ TEST(LlcemEncounters, SetDynamicsCoverTheModelsSpeeds) {
   EXPECT_EQ(kept.max_speed_ft_s, 2000.0);
   EXPECT_EQ(kept.min_speed_ft_s, 80.0);
 
-  // A set is drawn under them and says so, with the redraw rules it was drawn by.
+  // A set is drawn under them and says so, with the redraw rules it was drawn by: some of its
+  // aircraft start faster than the default limit, each encounter is the source's draw under them.
   const LlcemSet set =
-      generate_llcem_set(ACAS_LLCEM_TEST_MODEL, {}, DynamicsConfig{}, 20, std::nullopt, 7, 1);
+      generate_llcem_set(ACAS_LLCEM_TEST_MODEL, {}, DynamicsConfig{}, 100, std::nullopt, 7, 1);
   EXPECT_EQ(set.dynamics.max_speed_ft_s, 1500.0);
   EXPECT_EQ(set.metadata.at("redrawn").size(), 3U);
   const LlcemSource source(cor_v1(), {}, set.dynamics);
-  EXPECT_EQ(set.generated.encounters[5].ownship.north_ft, 0.0);
-  EXPECT_EQ(set.generated.encounters[5].intruder.east_ft,
-            source.draw(7, 5).encounter.intruder.east_ft);
+  double fastest = 0.0;
+  for (const Encounter& e : set.generated.encounters) {
+    fastest = std::max({fastest, e.ownship.speed_ft_s, e.intruder.speed_ft_s});
+    EXPECT_EQ(e.intruder.east_ft, source.draw(7, e.id).encounter.intruder.east_ft);
+  }
+  EXPECT_GT(fastest, DynamicsConfig{}.max_speed_ft_s);
 }
 
 // The lowest altitude either aircraft reaches on its own commands, at every substep.
