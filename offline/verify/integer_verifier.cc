@@ -124,6 +124,10 @@ struct IntBox {
   std::size_t region = 0;
 };
 
+// A box of at most this many quantized points is split on by its intervals alone: one
+// substitution costs about as much as bounding this many boxes by intervals (ACAS Xu, int8).
+constexpr double kSubstitutedPoints = 64.0;
+
 class IntegerSearch {
  public:
   IntegerSearch(const mlp::ModelView& view, mlp::Engine& engine, const Property& property,
@@ -136,6 +140,14 @@ class IntegerSearch {
         network_(affine_layers(view)) {
     const mlp::LayerView& first = view_.layers[0];
     inputs_ = first.inputs;
+    // Without a substituted bound to split by, the inputs that weigh most in the first layer.
+    weight_of_input_ = Eigen::RowVectorXd::Ones(static_cast<Eigen::Index>(inputs_) + 1);
+    for (std::size_t o = 0; o < first.outputs; ++o) {
+      for (std::size_t i = 0; i < inputs_; ++i) {
+        weight_of_input_(static_cast<Eigen::Index>(i)) +=
+            std::abs(static_cast<double>(weight(first, o, i)));
+      }
+    }
     outputs_ = view_.layers[view_.num_layers - 1].outputs;
   }
 
@@ -165,15 +177,25 @@ class IntegerSearch {
         evaluate(box.lo, box.region);
         continue;
       }
-      const Outcome o = refuted(box);
-      if (o.safe) {
+      if (refuted_by_intervals(box)) {
         continue;
       }
       std::vector<std::int32_t> centre(inputs_);
       for (std::size_t i = 0; i < inputs_; ++i) {
         centre[i] = box.lo[i] + (box.hi[i] - box.lo[i]) / 2;
       }
-      if (evaluate(centre, box.region) || evaluate(corner(o.corner_row, box), box.region)) {
+      if (evaluate(centre, box.region)) {
+        break;
+      }
+      if (points(box) <= kSubstitutedPoints) {
+        split(std::move(box), weight_of_input_, pending);
+        continue;
+      }
+      const Outcome o = refuted(box);
+      if (o.safe) {
+        continue;
+      }
+      if (evaluate(corner(o.corner_row, box), box.region)) {
         break;
       }
       split(std::move(box), o.split_row, pending);
@@ -236,6 +258,14 @@ class IntegerSearch {
   }
 
   bool is_point(const IntBox& box) const { return box.lo == box.hi; }
+
+  double points(const IntBox& box) const {
+    double n = 1.0;
+    for (std::size_t i = 0; i < inputs_; ++i) {
+      n *= static_cast<double>(box.hi[i] - box.lo[i]) + 1.0;
+    }
+    return n;
+  }
 
   // A float in [lo, hi] that input i quantizes to z, by bisection over the floats in order.
   std::optional<float> preimage(std::size_t i, std::int32_t z, float lo, float hi) const {
@@ -320,10 +350,10 @@ class IntegerSearch {
     }
   }
 
-  // Each hidden row's accumulator lies in both its interval (from the rows below) and its
-  // back-substituted bounds, rounded inward to integers; the requantization of the tighter ends
-  // bounds the row's output, and the row is relaxed over them.
-  Bounds bound(const IntBox& box) const {
+  // Each hidden row's accumulator lies in its interval from the rows below, exact in int64, and
+  // (`substituted`) in its back-substituted bounds rounded inward to integers; the requantization
+  // of the tighter ends bounds the row's output, and the row is relaxed over them.
+  Bounds bound(const IntBox& box, bool substituted) const {
     Bounds out;
     out.box.lo.resize(static_cast<Eigen::Index>(inputs_));
     out.box.hi.resize(static_cast<Eigen::Index>(inputs_));
@@ -333,34 +363,51 @@ class IntegerSearch {
     }
     std::vector<std::int64_t> lo(box.lo.begin(), box.lo.end());
     std::vector<std::int64_t> hi(box.hi.begin(), box.hi.end());
+    if (!substituted) {
+      for (std::size_t k = 0; k + 1 < view_.num_layers; ++k) {
+        const mlp::LayerView& layer = view_.layers[k];
+        std::vector<std::int64_t> acc_lo;
+        std::vector<std::int64_t> acc_hi;
+        accumulators(layer, lo, hi, acc_lo, acc_hi);
+        lo.resize(layer.outputs);
+        hi.resize(layer.outputs);
+        for (std::size_t o = 0; o < layer.outputs; ++o) {
+          lo[o] = requantize(acc_lo[o], layer, o);
+          hi[o] = requantize(acc_hi[o], layer, o);
+        }
+      }
+    }
     const double top =
         view_.precision == mlp::Precision::kInt16 ? mlp::kMaxActivation16 : mlp::kMaxActivation;
-    out.relaxation = network_.relax(out.box, [&](std::size_t k, const Eigen::VectorXd& l,
-                                                 const Eigen::VectorXd& u) {
-      const mlp::LayerView& layer = view_.layers[k];
-      std::vector<std::int64_t> acc_lo;
-      std::vector<std::int64_t> acc_hi;
-      accumulators(layer, lo, hi, acc_lo, acc_hi);
-      const auto n = static_cast<Eigen::Index>(layer.outputs);
-      LayerRelaxation r{Eigen::VectorXd(n), Eigen::VectorXd(n), Eigen::VectorXd(n),
-                        Eigen::VectorXd(n)};
-      lo.resize(layer.outputs);
-      hi.resize(layer.outputs);
-      for (std::size_t o = 0; o < layer.outputs; ++o) {
-        const auto row = static_cast<Eigen::Index>(o);
-        // Clamped in double first so that the casts stay defined (a NaN bound keeps the interval).
-        const auto a =
-            static_cast<std::int64_t>(std::ceil(std::max(static_cast<double>(acc_lo[o]), l(row))));
-        const auto b =
-            static_cast<std::int64_t>(std::floor(std::min(static_cast<double>(acc_hi[o]), u(row))));
-        lo[o] = requantize(a, layer, o);
-        hi[o] = requantize(b, layer, o);
-        relax_requantization(a, b, lo[o], hi[o],
-                             std::ldexp(static_cast<double>(layer.multiplier[o]), -layer.shift[o]),
-                             top, r, row);
-      }
-      return r;
-    });
+    if (substituted) {
+      out.relaxation = network_.relax(out.box, [&](std::size_t k, const Eigen::VectorXd& l,
+                                                   const Eigen::VectorXd& u) {
+        const mlp::LayerView& layer = view_.layers[k];
+        std::vector<std::int64_t> acc_lo;
+        std::vector<std::int64_t> acc_hi;
+        accumulators(layer, lo, hi, acc_lo, acc_hi);
+        const auto n = static_cast<Eigen::Index>(layer.outputs);
+        LayerRelaxation r{Eigen::VectorXd(n), Eigen::VectorXd(n), Eigen::VectorXd(n),
+                          Eigen::VectorXd(n)};
+        lo.resize(layer.outputs);
+        hi.resize(layer.outputs);
+        for (std::size_t o = 0; o < layer.outputs; ++o) {
+          const auto row = static_cast<Eigen::Index>(o);
+          // Clamped in double first so that the casts stay defined (a NaN bound keeps the
+          // interval).
+          const auto a = static_cast<std::int64_t>(
+              std::ceil(std::max(static_cast<double>(acc_lo[o]), l(row))));
+          const auto b = static_cast<std::int64_t>(
+              std::floor(std::min(static_cast<double>(acc_hi[o]), u(row))));
+          lo[o] = requantize(a, layer, o);
+          hi[o] = requantize(b, layer, o);
+          relax_requantization(
+              a, b, lo[o], hi[o],
+              std::ldexp(static_cast<double>(layer.multiplier[o]), -layer.shift[o]), top, r, row);
+        }
+        return r;
+      });
+    }
     const mlp::LayerView& last = view_.layers[view_.num_layers - 1];
     accumulators(last, lo, hi, out.acc_lo, out.acc_hi);
     out.ylo.resize(outputs_);
@@ -476,21 +523,55 @@ class IntegerSearch {
     Eigen::RowVectorXd split_row, corner_row;
   };
 
-  // Safe when every unsafe conjunction has a constraint unmet everywhere in the box: by the
-  // outputs' intervals, by the output layer substituted onto its input intervals, or by the
-  // constraint substituted back through every layer's relaxation to the inputs.
-  Outcome refuted(const IntBox& box) const {
-    const Bounds b = bound(box);
-    const auto gap = [](const LinearConstraint& c, double least, double margin) {
-      return least - margin - c.bound;
-    };
-    const auto exceeds = [](const LinearConstraint& c, double g) {
-      return c.strict ? g >= 0.0 : g > 0.0;
-    };
-    // The double sums' own rounding: (terms + 2) units of double precision per magnitude, with
-    // a factor 8 for the divisions and products that formed the terms.
+  // The double sums' own rounding: (terms + 2) units of double precision per magnitude, with a
+  // factor 8 for the divisions and products that formed the terms.
+  double roundoff() const {
     const double terms = static_cast<double>(outputs_ + view_.layers[view_.num_layers - 1].inputs);
-    const double unit = 8.0 * (terms + 2.0) * DBL_EPSILON;
+    return 8.0 * (terms + 2.0) * DBL_EPSILON;
+  }
+
+  static double gap(const LinearConstraint& c, double least, double margin) {
+    return least - margin - c.bound;
+  }
+  static bool exceeds(const LinearConstraint& c, double g) { return c.strict ? g >= 0.0 : g > 0.0; }
+
+  // c unmet over the box by the outputs' intervals, or by the output layer substituted onto its
+  // inputs' intervals.
+  bool unmet_by_intervals(const LinearConstraint& c, const OutputForm& f, const Bounds& b) const {
+    double least = 0.0;
+    double magnitude = std::abs(c.bound);
+    for (Eigen::Index j = 0; j < c.coefficients.size(); ++j) {
+      const double cj = c.coefficients(j);
+      least += cj * (cj >= 0.0 ? b.ylo(j) : b.yhi(j));
+      magnitude += std::abs(cj) * std::max(std::abs(b.ylo(j)), std::abs(b.yhi(j)));
+    }
+    if (exceeds(c, gap(c, least, roundoff() * magnitude))) {
+      return true;
+    }
+    double sub_magnitude = 0.0;
+    const double sub_least = substituted_least(f, b, sub_magnitude);
+    return exceeds(c, gap(c, sub_least, roundoff() * (sub_magnitude + std::abs(c.bound))));
+  }
+
+  // Safe by the integer intervals alone: far cheaper than the substitution, and enough for many
+  // boxes of a few quantized steps (int8's).
+  bool refuted_by_intervals(const IntBox& box) const {
+    const Bounds b = bound(box, false);
+    for (const Conjunction& term : property_.unsafe) {
+      if (std::none_of(term.begin(), term.end(), [&](const LinearConstraint& c) {
+            return unmet_by_intervals(c, output_form(c, b), b);
+          })) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // Safe when every unsafe conjunction has a constraint unmet everywhere in the box, by the
+  // intervals or by the constraint substituted back through every layer's relaxation to the
+  // inputs.
+  Outcome refuted(const IntBox& box) const {
+    const Bounds b = bound(box, true);
     std::vector<OutputForm> forms;
     for (const Conjunction& term : property_.unsafe) {
       for (const LinearConstraint& c : term) {
@@ -513,22 +594,13 @@ class IntegerSearch {
       Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(static_cast<Eigen::Index>(inputs_) + 1);
       for (const LinearConstraint& c : term) {
         const OutputForm& f = forms[static_cast<std::size_t>(row)];
-        double least = 0.0;
-        double magnitude = std::abs(c.bound);
-        for (Eigen::Index j = 0; j < c.coefficients.size(); ++j) {
-          const double cj = c.coefficients(j);
-          least += cj * (cj >= 0.0 ? b.ylo(j) : b.yhi(j));
-          magnitude += std::abs(cj) * std::max(std::abs(b.ylo(j)), std::abs(b.yhi(j)));
-        }
-        unmet = unmet || exceeds(c, gap(c, least, unit * magnitude));
-        double sub_magnitude = 0.0;
-        const double sub_least = substituted_least(f, b, sub_magnitude);
-        unmet = unmet || exceeds(c, gap(c, sub_least, unit * (sub_magnitude + std::abs(c.bound))));
+        unmet = unmet || unmet_by_intervals(c, f, b);
         const Eigen::RowVectorXd fn = deep.functions.row(row);
         const double deep_least = minimum(fn, b.box) + f.constant - f.rounding;
         const double deep_gap =
             gap(c, deep_least,
-                deep.margin(row) + unit * (f.magnitude + std::abs(deep_least) + std::abs(c.bound)));
+                deep.margin(row) +
+                    roundoff() * (f.magnitude + std::abs(deep_least) + std::abs(c.bound)));
         unmet = unmet || exceeds(c, deep_gap);
         sum += fn;
         if (deep_gap > term_gap) {
@@ -590,6 +662,7 @@ class IntegerSearch {
   std::size_t inputs_ = 0;
   std::size_t outputs_ = 0;
   NetworkBounds network_;
+  Eigen::RowVectorXd weight_of_input_;
   std::size_t boxes_ = 0;
   bool found_ = false;
   IntegerVerifyResult out_;

@@ -5,11 +5,14 @@
 // The engine's input quantization is monotone in each input, so the inputs of a property's box
 // reach exactly a box of quantized inputs, bounded by the quantized ends of the box's float
 // range. The search is a branch and bound over that integer box:
-//   - a box is bounded by interval arithmetic in the engine's own integers (exact in int64), the
-//     monotone requantization applied to both ends, and the output affine widened by an ulp;
-//     if every unsafe conjunction has a constraint unmet over the whole box, the box is safe;
-//   - otherwise its centre is evaluated, and the box is split in two along the input whose
-//     width weighs most in the first layer;
+//   - a box is bounded by back-substitution (network_bounds.h) through the integer layers, each
+//     requantization relaxed linearly in its accumulator with its rounding as a +-1/2 term, and
+//     each accumulator's bounds intersected with its exact int64 interval; the output affine is
+//     bounded with its float rounding. If every unsafe conjunction has a constraint unmet over
+//     the whole box, the box is safe;
+//   - otherwise its centre and the corner that minimises the live conjunction's bounds are
+//     evaluated, and the box is split in two along the input whose width weighs most in the
+//     live constraint's linear bound, the half where that bound dips lower searched first;
 //   - a single quantized point is decided exactly: a physical float input that quantizes to it
 //     (found by bisection over the floats of the box, since quantization is monotone) is run
 //     through the runtime engine; no such input means the point is unreachable.

@@ -120,7 +120,7 @@ TEST(IntegerVerifier, AgreesWithBruteForceOnSaturatingNetworks) {
 }
 
 // Deeper networks over boxes of 360,000 points: the bounds substituted back through the
-// requantizations prove the maximum in 85, 625 and 807 boxes (seeds 1-3), where the interval
+// requantizations prove the maximum in 223, 1,169 and 1,547 boxes (seeds 1-3), where the interval
 // bounds of the first version took 109,369, 20,141 and 77,215. A regression of their strength
 // fails here.
 TEST(IntegerVerifier, BackSubstitutionDecidesWideBoxesInFewBoxes) {
