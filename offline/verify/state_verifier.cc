@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <utility>
 
@@ -134,8 +135,32 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
   std::vector<Box> pending(search.regions.rbegin(), search.regions.rend());
   StateVerifyResult out;
   VerifyResult& r = out.result;
+  const auto found = [&](const State& s, Eigen::VectorXf y) {
+    r.verdict = Verdict::kViolated;
+    r.counterexample.resize(kStateCount);
+    for (std::size_t i = 0; i < kStateCount; ++i) {
+      r.counterexample(static_cast<Eigen::Index>(i)) = s[i];
+    }
+    r.outputs = std::move(y);
+    const auto o = observe(s, search.advisory);
+    out.observation = Eigen::Map<const Eigen::VectorXf>(o.data(), obs::kFeatureCount);
+  };
+  std::mt19937_64 rng(20261222);
+  for (std::size_t n = 0; n < search.samples && r.verdict != Verdict::kViolated; ++n) {
+    const Box& region = search.regions[n % search.regions.size()];
+    State s{};
+    for (std::size_t i = 0; i < kStateCount; ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      s[i] = static_cast<float>(
+          std::uniform_real_distribution<double>(region.lo(k), region.hi(k))(rng));
+    }
+    Eigen::VectorXf y;
+    if (search.violates(s, y)) {
+      found(s, y);
+    }
+  }
   bool narrow = false;
-  while (!pending.empty()) {
+  while (!pending.empty() && r.verdict != Verdict::kViolated) {
     if (options.timeout_seconds > 0.0 &&
         std::chrono::duration<double>(Clock::now() - start).count() > options.timeout_seconds) {
       r.reason = "the time limit of " + std::to_string(options.timeout_seconds) + " s ran out";
@@ -153,11 +178,7 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
     const State s = centre_of(box);
     Eigen::VectorXf y;
     if (search.violates(s, y)) {
-      r.verdict = Verdict::kViolated;
-      r.counterexample = Eigen::Map<const Eigen::VectorXf>(s.data(), kStateCount);
-      r.outputs = y;
-      const auto o = observe(s, search.advisory);
-      out.observation = Eigen::Map<const Eigen::VectorXf>(o.data(), obs::kFeatureCount);
+      found(s, y);
       break;
     }
     const Eigen::Index split = split_variable(box, network_box, ref.live_row, search);
@@ -186,7 +207,7 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
 }
 
 StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& property,
-                               const VerifyOptions& options) {
+                               const VerifyOptions& options, std::size_t samples) {
   if (model.input_dim() != static_cast<Eigen::Index>(obs::kFeatureCount) ||
       property.outputs != model.output_dim()) {
     throw std::invalid_argument(property.source + " speaks of the " +
@@ -197,12 +218,16 @@ StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& prope
   }
   Property stated;
   stated.unsafe = property.unsafe;
-  StateSearch search{&model, property.regions, property.advisory, property.unsafe,
+  StateSearch search{&model,
+                     property.regions,
+                     property.advisory,
+                     property.unsafe,
                      [&](const State& s, Eigen::VectorXf& y) {
                        const auto o = observe(s, property.advisory);
                        y = model.forward_one(Eigen::Map<const Eigen::VectorXf>(o.data(), o.size()));
                        return unsafe_term(stated, y.cast<double>()) >= 0;
-                     }};
+                     },
+                     samples};
   return search_states(search, options);
 }
 

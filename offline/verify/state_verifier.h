@@ -55,6 +55,10 @@ struct StateSearch {
   advisory::AdvisoryState advisory;
   std::vector<Conjunction> unsafe;
   std::function<bool(const State&, Eigen::VectorXf& outputs)> violates;
+  // Random states (uniform over each region, a fixed seed) tried by `violates` before the
+  // branch and bound, which itself tries only box centres: a search for counterexamples, no
+  // part of a proof.
+  std::size_t samples = 0;
 };
 StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& options);
 
@@ -62,6 +66,6 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
 // meets the unsafe set. Throws std::invalid_argument when the model does not take the
 // observation or the output counts differ.
 StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& property,
-                               const VerifyOptions& options);
+                               const VerifyOptions& options, std::size_t samples = 0);
 
 }  // namespace acas::offline::verify

@@ -132,11 +132,15 @@ std::vector<Conjunction> asymmetry(const FloatMlp& model) {
 
 StateVerifyResult verify_symmetry(const FloatMlp& model, const std::vector<Box>& regions,
                                   const advisory::AdvisoryState& advisory,
-                                  const VerifyOptions& options) {
+                                  const VerifyOptions& options, std::size_t samples) {
   const FloatMlp pair = mirrored_pair(model);
   const advisory::AdvisoryState mirrored = mirror(advisory);
   StateSearch search{
-      &pair, regions, advisory, asymmetry(model), [&](const State& s, Eigen::VectorXf& y) {
+      &pair,
+      regions,
+      advisory,
+      asymmetry(model),
+      [&](const State& s, Eigen::VectorXf& y) {
         const auto o = observe(s, advisory);
         const auto om = observe(mirror(s), mirrored);
         const Eigen::VectorXf q =
@@ -146,7 +150,8 @@ StateVerifyResult verify_symmetry(const FloatMlp& model, const std::vector<Box>&
         y.resize(q.size() + qm.size());
         y << q, qm;
         return model.select(qm) != mirror_action(static_cast<std::uint8_t>(model.select(q)));
-      }};
+      },
+      samples};
   return search_states(search, options);
 }
 

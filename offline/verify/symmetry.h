@@ -41,6 +41,6 @@ std::vector<Conjunction> asymmetry(const FloatMlp& model);
 // advisory of the mirrored state; its outputs are both Q vectors, the state's first.
 StateVerifyResult verify_symmetry(const FloatMlp& model, const std::vector<Box>& regions,
                                   const advisory::AdvisoryState& advisory,
-                                  const VerifyOptions& options);
+                                  const VerifyOptions& options, std::size_t samples = 0);
 
 }  // namespace acas::offline::verify

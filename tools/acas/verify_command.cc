@@ -30,6 +30,7 @@ struct VerifyArgs {
   bool mirror = false;
   double timeout = 0.0;
   unsigned threads = 0;
+  std::size_t samples = 10000;
 };
 
 offline::FloatMlp load_network(const std::string& path) {
@@ -187,9 +188,9 @@ void verify_encounter_states(const VerifyArgs& a) {
             << property.advisory.alert_seconds() << " s\n";
   const offline::verify::VerifyOptions options{a.timeout, a.threads};
   const offline::verify::StateVerifyResult r =
-      a.mirror
-          ? offline::verify::verify_symmetry(model, property.regions, property.advisory, options)
-          : offline::verify::verify_state(model, property, options);
+      a.mirror ? offline::verify::verify_symmetry(model, property.regions, property.advisory,
+                                                  options, a.samples)
+               : offline::verify::verify_state(model, property, options, a.samples);
   nlohmann::json report = {{"network", "float"}, {"over", a.mirror ? "mirror" : "state"}};
   if (r.result.verdict == offline::verify::Verdict::kViolated) {
     std::vector<WitnessRow> rows{
@@ -261,6 +262,10 @@ void add_verify_command(CLI::App& app) {
                 "Decide the mirror symmetry over the file's region of encounter states (a region "
                 "alone: X_0..X_10 as for --state, no Y_j): the mirrored encounter gives the "
                 "advisory with LEFT and RIGHT swapped");
+  cmd->add_option("--samples", a->samples,
+                  "With --state or --mirror: random states tried for a counterexample before the "
+                  "branch and bound (a search, no part of a proof)")
+      ->capture_default_str();
   cmd->add_option("--timeout", a->timeout,
                   "Give up with unknown after this many seconds (0: never)")
       ->check(CLI::NonNegativeNumber);

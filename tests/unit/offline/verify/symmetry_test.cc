@@ -108,6 +108,14 @@ TEST(Symmetry, ViolatedForAnAsymmetricNetwork) {
       advisory::kClearOfConflict);
 }
 
+// The random states tried before the branch and bound find it before any box is bounded.
+TEST(Symmetry, TheSamplesFindACounterexampleFirst) {
+  const StateVerifyResult r =
+      verify_symmetry(turn_away(0.5F), ahead_right(1600, 3000), {}, {20.0, 1}, 100);
+  ASSERT_EQ(r.result.verdict, Verdict::kViolated) << r.result.reason;
+  EXPECT_EQ(r.result.boxes, 0U);
+}
+
 TEST(Symmetry, RefusesANormalisationThatIsNotSymmetric) {
   FloatMlp model = turn_away(1.0F);
   InputNormalization n = model.input();
