@@ -154,9 +154,12 @@ class Builder {
     }
     check_numbering(Kind::kInput, "X");
     if (region_only_) {
-      if (outputs_ > 0) {
-        reader_.fail(nodes_.front().line,
-                     "a region declares no Y_j (the property that reads it fixes the outputs)");
+      for (const Node& n : nodes_) {
+        if (n.children[0].atom == "declare-const" && n.children[1].atom.rfind("Y_", 0) == 0) {
+          reader_.fail(n.line,
+                       "a region declares no Y_j (the property that reads it fixes the outputs); "
+                       "drop the Y_j and their asserts");
+        }
       }
     } else {
       check_numbering(Kind::kOutput, "Y");
@@ -205,7 +208,9 @@ class Builder {
     if (p.regions.empty()) {
       reader_.fail(last_line, "the input region is empty (a lower bound above an upper one)");
     }
-    p.unsafe = std::move(unsafe);
+    if (!region_only_) {
+      p.unsafe = std::move(unsafe);
+    }
     return p;
   }
 

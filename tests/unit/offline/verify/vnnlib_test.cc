@@ -102,6 +102,27 @@ TEST(Vnnlib, RefusesWhatItDoesNotReadWithTheLine) {
   }
 }
 
+// A region alone (acas verify --mirror): inputs only, no unsafe set; one that declares outputs
+// is refused with the line of the declaration, and an ordinary property still needs its outputs.
+TEST(Vnnlib, ReadsARegionAlone) {
+  const std::string region =
+      "(declare-const X_0 Real)\n(assert (>= X_0 -1))\n(assert (<= X_0 2))\n";
+  const Property p = parse_vnnlib(region, "r.vnnlib", true);
+  EXPECT_EQ(p.inputs, 1);
+  EXPECT_EQ(p.outputs, 0);
+  ASSERT_EQ(p.regions.size(), 1U);
+  EXPECT_EQ(p.regions[0].hi(0), 2.0);
+  EXPECT_TRUE(p.unsafe.empty());
+  try {
+    parse_vnnlib(region + "(declare-const Y_0 Real)\n", "r.vnnlib", true);
+    ADD_FAILURE() << "a region with outputs was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("r.vnnlib:4: a region declares no Y_j"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NE(error_of(region).find("no Y_i is declared"), std::string::npos) << error_of(region);
+}
+
 // Every ACAS Xu property file of the repository reads, over 5 normalised inputs and 5 outputs,
 // with the number of input boxes and unsafe conjunctions its definition gives.
 TEST(Vnnlib, ReadsTheAcasXuPropertiesOfTheRepository) {
