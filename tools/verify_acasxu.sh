@@ -19,7 +19,7 @@ while [[ $# -gt 0 ]]; do
     --acas) acas=$2; shift 2 ;;
     --timeout) timeout=$2; shift 2 ;;
     --blob) blob=$2; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     -*) echo "verify_acasxu.sh: unknown option $1; see --help" >&2; exit 2 ;;
     *) break ;;
   esac
