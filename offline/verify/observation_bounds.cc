@@ -13,10 +13,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr float kInfF = std::numeric_limits<float>::infinity();
 
-// The builder's threshold of a usable direction and of relative motion (schemas/observation.md,
-// "Frame" and feature 15: below 1 ft/s). The observation builder keeps it to itself;
-// observation_bounds_test pins this copy to its behaviour on both sides of the threshold.
-constexpr float kMinSpeedFtS = 1.0F;
+// The builder's threshold of a usable direction and of relative motion, the builder's own.
+using obs::kMinSpeedFtS;
 
 float at_most(double v) {
   float f = static_cast<float>(v);

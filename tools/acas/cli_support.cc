@@ -92,6 +92,15 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
   return loaded;
 }
 
+void print_imported(const std::string& input, const offline::FloatMlp& model,
+                    const std::string& output) {
+  std::cout << "imported " << input << ": " << model.input_dim() << " inputs, "
+            << model.num_layers() << " weight layers, " << model.output_dim()
+            << " outputs (advisory = "
+            << (model.rule() == mlp::OutputRule::kArgMax ? "argmax" : "argmin") << ") -> " << output
+            << "\n";
+}
+
 offline::ArmedBlob arm_blob(const std::string& blob_path, const std::string& pubkey_path,
                             const mlp::KernelOps& kernel) {
   try {

@@ -56,6 +56,10 @@ std::unique_ptr<LoadedPolicy> load_policy(const PolicySource& source,
 
 using offline::hex;
 
+// The line an import command ends with: what was read, its shape and advisory rule, where it went.
+void print_imported(const std::string& input, const offline::FloatMlp& model,
+                    const std::string& output);
+
 // Installs handlers for SIGINT and SIGTERM and returns the flag they set, for the long commands
 // (training, a tune task) that checkpoint and stop when asked.
 const std::atomic<bool>* stop_on_signals();

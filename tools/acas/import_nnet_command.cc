@@ -1,7 +1,6 @@
-#include <iostream>
-
 #include "offline/model/float_model_file.h"
 #include "offline/nnet/nnet_reader.h"
+#include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
 
 namespace acas::cli {
@@ -20,9 +19,7 @@ void add_import_nnet_command(CLI::App& app) {
   cmd->callback([args] {
     const offline::FloatMlp model = offline::read_nnet(args->input);
     offline::save_float_model(model, args->output);
-    std::cout << "imported " << args->input << ": " << model.input_dim() << " inputs, "
-              << model.num_layers() << " weight layers, " << model.output_dim()
-              << " outputs (advisory = argmin) -> " << args->output << "\n";
+    print_imported(args->input, model, args->output);
   });
 }
 

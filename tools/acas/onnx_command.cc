@@ -3,6 +3,7 @@
 
 #include "offline/model/float_model_file.h"
 #include "offline/onnx/onnx_model.h"
+#include "tools/acas/cli_support.h"
 #include "tools/acas/commands.h"
 
 namespace acas::cli {
@@ -30,11 +31,7 @@ void add_import_onnx(CLI::App& app) {
   cmd->callback([args] {
     const offline::FloatMlp model = offline::import_onnx(args->input, args->rule);
     offline::save_float_model(model, args->output);
-    std::cout << "imported " << args->input << ": " << model.input_dim() << " inputs, "
-              << model.num_layers() << " weight layers, " << model.output_dim()
-              << " outputs (advisory = "
-              << (args->rule == mlp::OutputRule::kArgMax ? "argmax" : "argmin") << ") -> "
-              << args->output << "\n";
+    print_imported(args->input, model, args->output);
   });
 }
 

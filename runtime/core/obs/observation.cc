@@ -6,8 +6,6 @@ namespace acas::obs {
 
 namespace {
 
-constexpr float kMinSpeedFtS = 1.0F;  // below this a velocity has no usable direction
-
 bool finite(float x) {
   return std::isfinite(x);
 }

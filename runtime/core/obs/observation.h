@@ -29,6 +29,10 @@ inline constexpr float kVelocityStepFtS = 1.0F / 16.0F;
 
 // Horizon of the time to closest approach: beyond it an encounter is not yet a threat.
 inline constexpr float kMaxTauS = 120.0F;
+// Below this speed a horizontal velocity has no usable direction (it counts as due north), and
+// below this closing speed there is no relative motion (tau is 0). Public so that the verifier's
+// interval copy of the builder (offline/verify/observation_bounds) branches where it does.
+inline constexpr float kMinSpeedFtS = 1.0F;
 
 // Ownship velocity, ft/s: north, east, up.
 struct OwnshipState {

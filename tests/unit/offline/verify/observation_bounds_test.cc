@@ -121,9 +121,9 @@ TEST(ObservationBounds, BearingsAndTheirZeroRange) {
   expect_inside(around_zero, {300, 0, 0, -1, 0, 0, 300, 0, 0}, kAfterCoc);
 }
 
-// The copy of the builder's 1 ft/s threshold of a direction: an ownship flying east at 0.99 ft/s
-// has the frame due north (the intruder 100 ft east is to the right), at 1.01 ft/s its own (the
-// intruder is ahead); the bounds agree on both sides.
+// The builder's 1 ft/s threshold of a direction (obs::kMinSpeedFtS): an ownship flying east at 0.99
+// ft/s has the frame due north (the intruder 100 ft east is to the right), at 1.01 ft/s its own
+// (the intruder is ahead); the bounds agree on both sides.
 TEST(ObservationBounds, TheDirectionThresholdIsTheBuilders) {
   const State slow = {0, 0.99F, 0, 0, 100, 0, 0, 0, 0};
   const State moving = {0, 1.01F, 0, 0, 100, 0, 0, 0, 0};
