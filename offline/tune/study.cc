@@ -202,7 +202,8 @@ class Driver {
         {"evaluation",
          {{"encounters", config_.evaluation.encounters},
           {"calibration_encounters", config_.evaluation.calibration_encounters},
-          {"calibration_seed", config_.training.evaluation.seed + 1}}}};
+          {"calibration_seed", config_.training.evaluation.seed + 1},
+          {"lookahead_s", config_.evaluation.lookahead_s}}}};
     write_file_atomically(task_spec_path(dir), spec.dump(2) + "\n");
   }
 

@@ -82,6 +82,7 @@ StudyConfig study_config_from_json(const json& document, const std::string& sour
   read_if_present(generate, "nominal_nmac_fraction", c.evaluation.nominal_nmac_fraction);
   read_if_present(generate, "seed", c.evaluation.seed);
   read_if_present(evaluation, "calibration_encounters", c.evaluation.calibration_encounters);
+  read_if_present(evaluation, "lookahead_s", c.evaluation.lookahead_s);
 
   const json& score = section(document, "score");
   read_if_present(score, "targets", c.score.targets);
@@ -172,6 +173,11 @@ json to_json(const StudyConfig& c) {
                      {"calibration_encounters", c.evaluation.calibration_encounters}};
   if (!c.evaluation.encounters.empty()) {
     evaluation["encounters"] = c.evaluation.encounters;
+  }
+  // Written only when set, so that a study made before the look-ahead keeps its config hash and
+  // resumes.
+  if (c.evaluation.lookahead_s != 0) {
+    evaluation["lookahead_s"] = c.evaluation.lookahead_s;
   }
   const SlurmOptions& s = c.executor.slurm;
   return {{"seed", c.seed},

@@ -28,6 +28,9 @@ struct StudyEvaluation {
   double nominal_nmac_fraction = 0.5;
   std::uint64_t seed = 7;
   std::size_t calibration_encounters = 400;  // drawn with seed + 1, as `acas train --export-key`
+  // The horizon every run's blob is sealed and flown with (runtime/core/lookahead), s; 0: none.
+  // A study measures the network as it will fly, so `acas export --study` seals this one too.
+  std::uint8_t lookahead_s = 0;
 };
 
 enum class ExecutorKind { kLocal, kSlurm };

@@ -46,16 +46,18 @@ const mlp::KernelOps& kernel_from_environment() {
 
 // The float model through the export recipe (offline/export: prepare_export, default settings,
 // calibrated on the observations it meets in flight on encounters of their own seed, as `acas
-// export --study` calibrates it), then flown through the runtime's engine: the metrics are those
-// of what would ship.
+// export --study` calibrates it), then flown through the runtime's engine with the study's
+// look-ahead: the metrics are those of what would ship.
 Metrics evaluate_as_exported(const FloatMlp& model, const TrainConfig& training,
                              const json& evaluation) {
   const mlp::KernelOps& kernel = kernel_from_environment();
   ExportSettings settings;
   settings.kernel = &kernel;
+  settings.lookahead_s = run_lookahead_s(evaluation);
   const PreparedExport prepared =
       prepare_export(model, run_calibration(model, training, evaluation), settings);
-  return fly_run_evaluation(int8_policy(prepared.quantized, kernel), evaluation, training.threads);
+  return fly_run_evaluation(int8_policy(prepared.quantized, kernel, settings.lookahead_s),
+                            evaluation, training.threads);
 }
 
 void log_invocation(const std::filesystem::path& run_dir) {
@@ -83,6 +85,10 @@ Metrics fly_run_evaluation(const PolicyFactory& policy, const json& evaluation, 
   fly.dynamics = generation_dynamics(set);
   fly.threads = threads;
   return summarize(set.encounters, fly_encounters(set.encounters, policy, fly));
+}
+
+std::uint8_t run_lookahead_s(const json& evaluation) {
+  return evaluation.value("lookahead_s", std::uint8_t{0});
 }
 
 std::filesystem::path study_directory(const std::filesystem::path& study) {

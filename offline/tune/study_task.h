@@ -35,6 +35,9 @@ Calibration run_calibration(const FloatMlp& model, const TrainConfig& training,
                             const nlohmann::json& evaluation);
 Metrics fly_run_evaluation(const PolicyFactory& policy, const nlohmann::json& evaluation,
                            unsigned threads);
+// The look-ahead horizon the run's network is sealed and flown with (task.json's "evaluation";
+// none in a task written before studies had one).
+std::uint8_t run_lookahead_s(const nlohmann::json& evaluation);
 
 // Trains (resuming from the run's checkpoint), evaluates, writes result.json: {"metrics": raw
 // Metrics, "timings": {...}, "artifacts": {"model": {"path", "sha256"}, "encounters": {...}}}.

@@ -86,7 +86,19 @@ TrialModel load_trial_model(const StudyStore& store, std::int64_t trial,
                  m.spec.at("evaluation").at("encounters").get<std::string>(), "evaluation set");
   m.model_sha256 = artifacts.at("model").at("sha256").get<std::string>();
   m.model = load_float_model(m.model_path);
+  m.lookahead_s = run_lookahead_s(m.spec.at("evaluation"));
   return m;
+}
+
+std::uint8_t sealed_lookahead_s(const StudyStore& store, const TrialModel& m, unsigned requested) {
+  if (requested != 0 && requested != m.lookahead_s) {
+    throw std::invalid_argument(
+        trial_name(store, m.trial.id) + " was evaluated with a look-ahead of " +
+        std::to_string(m.lookahead_s) + " s, so --lookahead " + std::to_string(requested) +
+        " would seal a blob the study did not measure; leave it out (the "
+        "study's horizon is sealed)");
+  }
+  return m.lookahead_s;
 }
 
 json trial_provenance(const StudyStore& store, const TrialModel& m) {

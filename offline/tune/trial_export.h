@@ -26,6 +26,7 @@ struct TrialModel {
   std::filesystem::path model_path;
   std::string model_sha256;
   FloatMlp model;
+  std::uint8_t lookahead_s = 0;  // the horizon the run flew its blob with (run_lookahead_s)
 };
 
 // The trial's counted seed (its best, as the study scored it) or `seed_index`. Throws
@@ -34,6 +35,11 @@ struct TrialModel {
 // not the one the study recorded (its SHA-256 differs).
 TrialModel load_trial_model(const StudyStore& store, std::int64_t trial,
                             std::optional<int> seed_index);
+
+// The horizon the trial's blob is sealed with: the one its run was evaluated with, so the blob
+// certified is the network the study measured. `requested` is --lookahead (0: not given); another
+// horizon throws std::invalid_argument.
+std::uint8_t sealed_lookahead_s(const StudyStore& store, const TrialModel& m, unsigned requested);
 
 // The manifest's provenance of the trial: the study file and its config hash, the trial and its
 // reward parameters, every seed with its metrics and value, the chosen seed, the evaluation set.

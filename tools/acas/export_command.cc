@@ -228,6 +228,7 @@ void run_study_export(const ExportArgs& a) {
                                   {"seed_index", m.run.seed_index},
                                   {"float_model", offline::provenance_path(m.model_path)},
                                   {"sha256", m.model_sha256}}));
+  settings.lookahead_s = tune::sealed_lookahead_s(store, m, a.lookahead_s);
   // One quantization; the network is sealed once to be flown as the flight computer loads it and
   // once more, after the gates, with the provenance that records them.
   const offline::PreparedExport prepared = offline::prepare_export(m.model, calibration, settings);

@@ -140,6 +140,25 @@ TEST(StudyConfigTest, AnLlcemEvaluationSetIsGeneratedIntoTheStudy) {
   std::filesystem::remove_all(dir);
 }
 
+// Every run of a study flies its blob with the study's look-ahead; a config without one resolves
+// to the JSON (and so the hash) it had before studies had a horizon, so old studies resume.
+TEST(StudyConfigTest, TheLookAheadIsWrittenOnlyWhenSet) {
+  const StudyConfig none = study_config_from_json({{"training", json::object()}}, "t.json", ".");
+  EXPECT_EQ(none.evaluation.lookahead_s, 0);
+  EXPECT_FALSE(to_json(none).at("evaluation").contains("lookahead_s"));
+  const StudyConfig five = study_config_from_json(
+      {{"training", json::object()}, {"evaluation", {{"lookahead_s", 5}}}}, "t.json", ".");
+  EXPECT_EQ(five.evaluation.lookahead_s, 5);
+  EXPECT_EQ(study_config_from_json(to_json(five), "stored", ".").evaluation.lookahead_s, 5);
+  EXPECT_NE(study_config_hash(five), study_config_hash(none));
+  for (const json& bad : {json(61), json(-1), json(2.5)}) {
+    EXPECT_NE(error_of({{"training", json::object()}, {"evaluation", {{"lookahead_s", bad}}}})
+                  .find("/evaluation/lookahead_s"),
+              std::string::npos)
+        << bad;
+  }
+}
+
 TEST(StudyConfigTest, BadConfigsAreOneClearMessage) {
   EXPECT_NE(error_of({{"training", json::object()},
                       {"parameters", {{{"name", "alert"}, {"lower", -1.5}}}}})
