@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "offline/common/eigen_threads.h"
 #include "offline/common/parallel.h"
 #include "runtime/core/advisory/actions.h"
 #include "runtime/core/lookahead/lookahead.h"
@@ -159,14 +160,8 @@ void finish_outcome(EncounterOutcome& outcome, const RunState& state) {
 std::vector<EncounterOutcome> fly_encounters(const std::vector<Encounter>& encounters,
                                              const PolicyFactory& policy, const FlyOptions& options,
                                              std::vector<ActionTrace>* traces) {
-  // The workers are the parallelism here: Eigen products inside them stay on their own thread
-  // (each would otherwise start an OpenMP team of its own and oversubscribe the cores).
-  const int eigen_threads = Eigen::nbThreads();
-  Eigen::setNbThreads(1);
-  struct Restore {
-    int threads;
-    ~Restore() { Eigen::setNbThreads(threads); }
-  } restore{eigen_threads};
+  // The workers are the parallelism here.
+  const SingleThreadedEigen single_threaded;
   std::vector<EncounterOutcome> out(encounters.size());
   if (traces != nullptr) {
     traces->assign(encounters.size(), {});

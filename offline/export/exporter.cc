@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "offline/common/eigen_threads.h"
 #include "offline/eval/evaluate.h"
 #include "offline/export/blob_writer.h"
 #include "offline/quantize/quantize.h"
@@ -96,6 +97,9 @@ QuantizeOptions quantize_options(const ExportSettings& settings) {
 
 PreparedExport prepare_export(const FloatMlp& model, const Calibration& calibration,
                               const ExportSettings& settings) {
+  // The report's float products on one thread too, so that the manifest, like the network, is
+  // the same whatever the thread count.
+  const SingleThreadedEigen single_threaded;
   const QuantizeOptions options = quantize_options(settings);
   PreparedExport p;
   p.quantized = quantize(model, calibration.inputs, options, &p.diagnostics);

@@ -3,9 +3,12 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "offline/common/eigen_threads.h"
 #include "offline/quantize/compare.h"
 #include "offline/quantize/fixed_point.h"
 #include "runtime/core/config/capacities.h"
@@ -97,16 +100,19 @@ Eigen::VectorXd activation_scales(const Eigen::MatrixXf& act, const QuantizeOpti
   info.calibration_value = tensor_value;
   info.calibration_max = act.maxCoeff();
   const double reference = tensor_value > 0.0 ? tensor_value : 1.0;
+  // A channel per column, so that each is read contiguously.
+  const Eigen::MatrixXf channels = act.transpose();
   Eigen::VectorXd scale(act.rows());
   Eigen::Index saturated = 0;
   for (Eigen::Index o = 0; o < act.rows(); ++o) {
-    const double channel = calibration_value(act.row(o), options) * options.activation_headroom;
+    const double channel =
+        calibration_value(channels.col(o), options) * options.activation_headroom;
     const double value = channel > 0.0
                              ? std::pow(channel, options.channel_equalization) *
                                    std::pow(reference, 1.0 - options.channel_equalization)
                              : reference;  // never active on the calibration set: any step will do
     scale[o] = value / act_max;
-    saturated += (act.row(o).array().cast<double>() > (act_max + 0.5) * scale[o]).count();
+    saturated += (channels.col(o).array().cast<double>() > (act_max + 0.5) * scale[o]).count();
   }
   info.output_scale = scale;
   info.saturated_fraction = static_cast<double>(saturated) / static_cast<double>(act.size());
@@ -220,7 +226,12 @@ void round_with_error_feedback(const Eigen::MatrixXd& w_in,
     w.col(i) = w_in.col(order[static_cast<std::size_t>(i)]);
     xp.row(i) = x.row(order[static_cast<std::size_t>(i)]);
   }
-  Eigen::MatrixXd h = (xp * xp.transpose()) / static_cast<double>(x.cols());
+  // The lower half by a rank update (half the products of xp xp^T); the integer sums are exact
+  // in double (|x| <= 32767, so below 2^53 up to 8 million samples), hence the same either way.
+  Eigen::MatrixXd lower = Eigen::MatrixXd::Zero(n, n);
+  lower.selfadjointView<Eigen::Lower>().rankUpdate(xp);
+  Eigen::MatrixXd h = lower.selfadjointView<Eigen::Lower>();
+  h /= static_cast<double>(x.cols());
   const double damp = 0.01 * h.diagonal().mean() + 1e-12;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (h(i, i) == 0.0) {
@@ -300,10 +311,19 @@ void correct_bias(const DenseLayer& layer, const Eigen::MatrixXf& float_input,
                   Eigen::MatrixXd& acc, QuantizedLayer& ql, LayerQuantization& info) {
   Eigen::MatrixXd reference = (layer.weights * float_input).cast<double>();
   reference.colwise() += layer.bias.cast<double>();
+  // Each row's error summed over the samples in their order, a column at a time: the matrices are
+  // column-major, and a row at a time would stride through them.
+  Eigen::VectorXd error_sum = Eigen::VectorXd::Zero(acc.rows());
+  for (Eigen::Index s = 0; s < acc.cols(); ++s) {
+    for (Eigen::Index o = 0; o < acc.rows(); ++o) {
+      error_sum[o] += acc(o, s) * channel_scale[static_cast<std::size_t>(o)] - reference(o, s);
+    }
+  }
+  Eigen::VectorXd change(acc.rows());
   for (Eigen::Index o = 0; o < acc.rows(); ++o) {
     const auto k = static_cast<std::size_t>(o);
     const double t = channel_scale[k];
-    const double error = (acc.row(o) * t - reference.row(o)).mean();
+    const double error = error_sum[o] / static_cast<double>(acc.cols());
     const double steps = std::round(error / t);
     double corrected = std::clamp<double>(ql.bias[k] - steps, -grid.bias_max, grid.bias_max);
     if (grid.precision == mlp::Precision::kInt16) {
@@ -315,11 +335,12 @@ void correct_bias(const DenseLayer& layer, const Eigen::MatrixXf& float_input,
       }
       ql.bias[k] = before;
     }
-    acc.row(o).array() += corrected - ql.bias[k];
+    change[o] = corrected - ql.bias[k];
     info.bias_correction_steps =
         std::max(info.bias_correction_steps, std::abs(corrected - ql.bias[k]));
     ql.bias[k] = static_cast<std::int32_t>(corrected);
   }
+  acc.colwise() += change;
 }
 
 // The same network with each input's normalisation re-centred on its box: mean' = (lo + hi) / 2,
@@ -358,11 +379,61 @@ FloatMlp recentred(const FloatMlp& model) {
                   model.observation_version());
 }
 
-QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                             const QuantizeOptions& options, mlp::Precision precision,
-                             QuantizeDiagnostics* diagnostics) {
+// Multiply-adds of one input through the network.
+double macs_per_input(const FloatMlp& model) {
+  double macs = 0.0;
+  for (const DenseLayer& layer : model.layers()) {
+    macs += double(layer.weights.size());
+  }
+  return macs;
+}
+
+// The columns a budget of multiply-adds affords, never fewer than `floor`.
+Eigen::Index affordable_columns(const FloatMlp& model, double mac_budget, Eigen::Index floor) {
+  return std::max(floor, static_cast<Eigen::Index>(mac_budget / macs_per_input(model)));
+}
+
+// `keep` evenly spaced indices of [0, n), keep <= n.
+std::vector<Eigen::Index> evenly_spaced(Eigen::Index n, Eigen::Index keep) {
+  std::vector<Eigen::Index> columns(static_cast<std::size_t>(keep));
+  for (Eigen::Index c = 0; c < keep; ++c) {
+    columns[static_cast<std::size_t>(c)] = c * n / keep;
+  }
+  return columns;
+}
+
+// What every candidate of a search shares: the network as quantized (re-centred or not), the
+// calibration inputs and the float network's layer inputs on them.
+struct CalibrationPass {
+  FloatMlp model;
+  Eigen::MatrixXf calibration;
+  std::vector<Eigen::MatrixXf> tensors;
+};
+
+CalibrationPass calibration_pass(const FloatMlp& model, Eigen::MatrixXf calibration,
+                                 const QuantizeOptions& options) {
+  FloatMlp quantized = options.recenter_inputs ? recentred(model) : model;
+  std::vector<Eigen::MatrixXf> tensors = quantized.forward_layers(calibration);
+  return {std::move(quantized), std::move(calibration), std::move(tensors)};
+}
+
+// The same pass on evenly spaced columns of it (the layer inputs are copied, not recomputed, so
+// they are the very values the whole pass has).
+CalibrationPass column_subset(const CalibrationPass& pass, Eigen::Index keep) {
+  const std::vector<Eigen::Index> columns = evenly_spaced(pass.calibration.cols(), keep);
+  CalibrationPass subset{pass.model, pass.calibration(Eigen::all, columns), {}};
+  for (const Eigen::MatrixXf& tensor : pass.tensors) {
+    subset.tensors.emplace_back(tensor(Eigen::all, columns));
+  }
+  return subset;
+}
+
+QuantizedModel quantize_once(const CalibrationPass& pass, const QuantizeOptions& options,
+                             mlp::Precision precision, QuantizeDiagnostics* diagnostics) {
   const Grid grid = grid_for(precision);
-  const std::vector<Eigen::MatrixXf> tensors = model.forward_layers(calibration);
+  const FloatMlp& model = pass.model;
+  const Eigen::MatrixXf& calibration = pass.calibration;
+  const std::vector<Eigen::MatrixXf>& tensors = pass.tensors;
   QuantizeDiagnostics diag;
 
   QuantizedModel q;
@@ -488,15 +559,6 @@ QuantizedModel quantize_once(const FloatMlp& model, const Eigen::MatrixXf& calib
   return q;
 }
 
-QuantizedModel quantize_fixed(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                              const QuantizeOptions& options, mlp::Precision precision,
-                              QuantizeDiagnostics* diagnostics) {
-  if (options.recenter_inputs) {
-    return quantize_once(recentred(model), calibration, options, precision, diagnostics);
-  }
-  return quantize_once(model, calibration, options, precision, diagnostics);
-}
-
 // The validation set that scores candidates and decides the precision: uniform random inputs in
 // [lo, hi] with the float network's advisories. Its size is bounded by a budget of multiply-adds
 // (QuantizeOptions::search_mac_budget), so that the search costs about the same on every
@@ -504,11 +566,8 @@ QuantizedModel quantize_fixed(const FloatMlp& model, const Eigen::MatrixXf& cali
 class Validation {
  public:
   Validation(const FloatMlp& model, const QuantizeOptions& options) : model_(model) {
-    double macs = 0.0;
-    for (const DenseLayer& layer : model.layers()) {
-      macs += double(layer.weights.size());
-    }
-    const auto affordable = static_cast<std::size_t>(options.search_mac_budget / macs);
+    const auto affordable =
+        static_cast<std::size_t>(options.search_mac_budget / macs_per_input(model));
     const std::size_t count = std::clamp<std::size_t>(
         affordable, kMinSamples, std::max(options.search_samples, kMinSamples));
     inputs_ = random_inputs(model.input(), count, options.search_seed);
@@ -556,88 +615,137 @@ class Validation {
 // between networks, so each model gets the best of a small grid, scored on its own validation
 // set. Ties keep the earlier candidate. The int16 grid is smaller: with 2^15 activation steps the
 // percentile and the equalization matter far less (measured: within 0.02 % on ACAS Xu).
-QuantizedModel quantize_at(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                           const QuantizeOptions& options, mlp::Precision precision,
-                           const Validation& validation, QuantizeDiagnostics* diagnostics) {
-  QuantizedModel best;
-  QuantizeDiagnostics best_diag;
-  Validation::Score best_score;
-  std::size_t candidates = 0;
-  auto consider = [&](const QuantizeOptions& c) {
-    QuantizeDiagnostics d;
-    QuantizedModel q = quantize_fixed(model, calibration, c, precision, &d);
-    ++candidates;
-    const Validation::Score score = validation.score(q);
-    if (score.better_than(best_score)) {
-      best_score = score;
-      best = std::move(q);
-      best_diag = std::move(d);
-      best_diag.chosen = c;
-    }
-  };
+std::vector<QuantizeOptions> search_grid(const QuantizeOptions& options, mlp::Precision precision) {
   if (!options.search) {
-    consider(options);
-  } else {
-    // int16 trades resolution it has to spare for headroom instead of clipping at a percentile:
-    // a clipped activation is the largest error a sample can get (measured on ACAS Xu: max |dQ|
-    // 12 and 60 at the 99.99th percentile).
-    const bool wide = precision == mlp::Precision::kInt16;
-    const std::vector<double> percentiles =
-        wide ? std::vector<double>{100.0} : std::vector<double>{100.0, 99.99, 99.9};
-    const std::vector<double> headrooms =
-        wide ? std::vector<double>{1.0, 2.0, 4.0} : std::vector<double>{1.0};
-    const std::vector<double> equalizations =
-        wide ? std::vector<double>{0.5, 1.0} : std::vector<double>{0.25, 0.5, 0.75, 1.0};
-    for (const double percentile : percentiles) {
-      for (const double headroom : headrooms) {
-        for (const double equalization : equalizations) {
-          for (const bool bias_correction : {false, true}) {
-            QuantizeOptions c = options;
-            c.search = false;
-            c.activation = percentile < 100.0 ? ActivationCalibration::kPercentile
-                                              : ActivationCalibration::kMax;
-            c.percentile = percentile;
-            c.activation_headroom = headroom;
-            c.channel_equalization = equalization;
-            c.bias_correction = bias_correction;
-            c.weight_rounding = WeightRounding::kErrorFeedback;  // better than nearest everywhere
-            consider(c);
-          }
+    return {options};
+  }
+  // int16 trades resolution it has to spare for headroom instead of clipping at a percentile:
+  // a clipped activation is the largest error a sample can get (measured on ACAS Xu: max |dQ|
+  // 12 and 60 at the 99.99th percentile).
+  const bool wide = precision == mlp::Precision::kInt16;
+  const std::vector<double> percentiles =
+      wide ? std::vector<double>{100.0} : std::vector<double>{100.0, 99.99, 99.9};
+  const std::vector<double> headrooms =
+      wide ? std::vector<double>{1.0, 2.0, 4.0} : std::vector<double>{1.0};
+  const std::vector<double> equalizations =
+      wide ? std::vector<double>{0.5, 1.0} : std::vector<double>{0.25, 0.5, 0.75, 1.0};
+  std::vector<QuantizeOptions> grid;
+  for (const double percentile : percentiles) {
+    for (const double headroom : headrooms) {
+      for (const double equalization : equalizations) {
+        for (const bool bias_correction : {false, true}) {
+          QuantizeOptions c = options;
+          c.search = false;
+          c.activation =
+              percentile < 100.0 ? ActivationCalibration::kPercentile : ActivationCalibration::kMax;
+          c.percentile = percentile;
+          c.activation_headroom = headroom;
+          c.channel_equalization = equalization;
+          c.bias_correction = bias_correction;
+          c.weight_rounding = WeightRounding::kErrorFeedback;  // better than nearest everywhere
+          grid.push_back(c);
         }
       }
     }
   }
-  best_diag.validation_agreement = best_score.agreement;
-  best_diag.validation_samples = validation.size();
-  best_diag.candidates = candidates;
-  best_diag.precision = precision;
-  if (diagnostics != nullptr) {
-    *diagnostics = std::move(best_diag);
+  return grid;
+}
+
+struct Candidate {
+  QuantizedModel model;
+  QuantizeDiagnostics diagnostics;
+  Validation::Score score;
+};
+
+// Every setting quantized on `pass` and scored, in the grid's order. The settings run on
+// OpenMP's threads; inside a parallel region Eigen's products run on one thread, and those of a
+// candidate are exact (integers in doubles) or the same single-threaded float products whatever
+// the thread count, so the result does not depend on it. The first error, in grid order, is
+// rethrown.
+std::vector<Candidate> quantize_candidates(const CalibrationPass& pass,
+                                           const std::vector<QuantizeOptions>& grid,
+                                           mlp::Precision precision, const Validation& validation) {
+  const auto n = static_cast<std::ptrdiff_t>(grid.size());
+  std::vector<Candidate> candidates(grid.size());
+  std::vector<std::exception_ptr> errors(grid.size());
+#if defined(_OPENMP)
+#pragma omp parallel for schedule(dynamic, 1)
+#endif
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    try {
+      Candidate& c = candidates[k];
+      c.model = quantize_once(pass, grid[k], precision, &c.diagnostics);
+      c.diagnostics.chosen = grid[k];
+      c.score = validation.score(c.model);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  }
+  for (const std::exception_ptr& e : errors) {
+    if (e) {
+      std::rethrow_exception(e);
+    }
+  }
+  return candidates;
+}
+
+// The index of the best candidate; ties keep the earlier one.
+std::size_t best_of(const std::vector<Candidate>& candidates) {
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < candidates.size(); ++k) {
+    if (candidates[k].score.better_than(candidates[best].score)) {
+      best = k;
+    }
   }
   return best;
 }
 
-// Every candidate passes the calibration set through GPTQ and the layer chain, so its cost grows
-// with samples x multiply-adds: a large network calibrates on evenly spaced columns, at most
-// search_mac_budget / (multiply-adds per input) and never fewer than 4,096 (the paper's network:
-// about 4,300 of its ~11,500 in-flight observations; the small and ACAS Xu networks: all).
-Eigen::MatrixXf bounded_calibration(const FloatMlp& model, const Eigen::MatrixXf& calibration,
-                                    const QuantizeOptions& options) {
-  double macs = 0.0;
-  for (const DenseLayer& layer : model.layers()) {
-    macs += double(layer.weights.size());
+// A screen below this many columns would rank the settings by noise.
+constexpr Eigen::Index kMinScreenColumns = 1024;
+
+// The search on one precision. A candidate's cost grows with calibration columns x multiply-adds
+// (GPTQ's second moments and the layer chain), so where the calibration pass is larger than
+// QuantizeOptions::screen_mac_budget affords, every setting is first screened on that many of its
+// columns and only the search_finalists best are quantized on the whole pass, the best of those
+// winning (the paper's network: 36 candidates on about 1,260 columns, then 3 per precision on
+// about 5,000; the small and ACAS Xu networks never screen, their whole pass is affordable).
+QuantizedModel quantize_at(const CalibrationPass& pass, const QuantizeOptions& options,
+                           mlp::Precision precision, const Validation& validation,
+                           QuantizeDiagnostics* diagnostics) {
+  std::vector<QuantizeOptions> grid = search_grid(options, precision);
+  std::size_t tried = grid.size();
+  const Eigen::Index screen =
+      affordable_columns(pass.model, options.screen_mac_budget, kMinScreenColumns);
+  if (grid.size() > options.search_finalists && screen < pass.calibration.cols()) {
+    const std::vector<Candidate> screened =
+        quantize_candidates(column_subset(pass, screen), grid, precision, validation);
+    std::vector<std::size_t> order(grid.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      order[k] = k;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return screened[a].score.better_than(screened[b].score);
+    });
+    order.resize(options.search_finalists);
+    std::sort(order.begin(), order.end());  // grid order, so that ties still keep the earlier
+    std::vector<QuantizeOptions> finalists;
+    for (const std::size_t k : order) {
+      finalists.push_back(grid[k]);
+    }
+    grid = std::move(finalists);
+    tried += grid.size();
   }
-  constexpr Eigen::Index kMinColumns = 4096;
-  const auto keep =
-      std::max(kMinColumns, static_cast<Eigen::Index>(options.search_mac_budget / macs));
-  if (calibration.cols() <= keep) {
-    return calibration;
+  std::vector<Candidate> candidates = quantize_candidates(pass, grid, precision, validation);
+  Candidate& best = candidates[best_of(candidates)];
+  best.diagnostics.validation_agreement = best.score.agreement;
+  best.diagnostics.validation_samples = validation.size();
+  best.diagnostics.candidates = tried;
+  best.diagnostics.precision = precision;
+  if (diagnostics != nullptr) {
+    *diagnostics = std::move(best.diagnostics);
   }
-  Eigen::MatrixXf kept(calibration.rows(), keep);
-  for (Eigen::Index c = 0; c < keep; ++c) {
-    kept.col(c) = calibration.col(c * calibration.cols() / keep);
-  }
-  return kept;
+  return std::move(best.model);
 }
 
 }  // namespace
@@ -661,18 +769,31 @@ const char* to_string(mlp::Precision precision) {
 QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& full_calibration,
                         const QuantizeOptions& options, QuantizeDiagnostics* diagnostics) {
   check_capacity(model, full_calibration);
-  const Eigen::MatrixXf calibration = bounded_calibration(model, full_calibration, options);
+  // The candidates are the parallelism (quantize_candidates), and the float products outside
+  // them on one thread keep the network chosen the same whatever the thread count.
+  const SingleThreadedEigen single_threaded;
+  // Every candidate passes the calibration set through GPTQ and the layer chain, so a large
+  // network calibrates on evenly spaced columns, as many as search_mac_budget affords and never
+  // fewer than 4,096 (the paper's network: about 5,000 of its ~12,000 in-flight observations;
+  // the small and ACAS Xu networks: all).
+  const Eigen::Index keep = affordable_columns(model, options.search_mac_budget, 4096);
+  const CalibrationPass pass =
+      calibration_pass(model,
+                       keep < full_calibration.cols()
+                           ? Eigen::MatrixXf(full_calibration(
+                                 Eigen::all, evenly_spaced(full_calibration.cols(), keep)))
+                           : full_calibration,
+                       options);
   const Validation validation(model, options);
   if (options.precision != PrecisionChoice::kAuto) {
     const mlp::Precision precision = options.precision == PrecisionChoice::kInt16
                                          ? mlp::Precision::kInt16
                                          : mlp::Precision::kInt8;
-    return quantize_at(model, calibration, options, precision, validation, diagnostics);
+    return quantize_at(pass, options, precision, validation, diagnostics);
   }
   // kAuto: int8 where it reaches the agreement asked for, else int16 (unless int8 is better).
   QuantizeDiagnostics d8;
-  QuantizedModel q8 =
-      quantize_at(model, calibration, options, mlp::Precision::kInt8, validation, &d8);
+  QuantizedModel q8 = quantize_at(pass, options, mlp::Precision::kInt8, validation, &d8);
   if (d8.validation_agreement >= options.auto_int8_agreement) {
     d8.int8_validation_agreement = d8.validation_agreement;
     if (diagnostics != nullptr) {
@@ -681,8 +802,7 @@ QuantizedModel quantize(const FloatMlp& model, const Eigen::MatrixXf& full_calib
     return q8;
   }
   QuantizeDiagnostics d16;
-  QuantizedModel q16 =
-      quantize_at(model, calibration, options, mlp::Precision::kInt16, validation, &d16);
+  QuantizedModel q16 = quantize_at(pass, options, mlp::Precision::kInt16, validation, &d16);
   const bool keep_int8 = d8.validation_agreement >= d16.validation_agreement;
   QuantizeDiagnostics& chosen = keep_int8 ? d8 : d16;
   chosen.int8_validation_agreement = d8.validation_agreement;

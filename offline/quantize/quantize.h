@@ -86,8 +86,13 @@ struct QuantizeOptions {
   std::size_t search_samples = 20'000;
   // The validation set is cut to search_mac_budget / (the network's multiply-adds per input), at
   // least 2,000 inputs, and the calibration set to the same count, at least 4,096 (evenly spaced
-  // columns), so the search's cost does not grow with the network.
+  // columns), so that a candidate's cost does not grow with the network.
   double search_mac_budget = 8e9;
+  // Where the calibration set is larger than screen_mac_budget affords (at least 1,024 columns),
+  // every setting is screened on that many evenly spaced columns and the search_finalists best
+  // are quantized on the whole set, so that the whole search's cost does not grow with it either.
+  double screen_mac_budget = 2e9;
+  std::size_t search_finalists = 3;
   std::uint64_t search_seed = 0x5EA2C4;
   PrecisionChoice precision = PrecisionChoice::kInt8;  // the export recipe asks for kAuto
   double auto_int8_agreement = 0.9995;

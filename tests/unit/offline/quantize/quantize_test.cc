@@ -7,6 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 #include "offline/quantize/compare.h"
 #include "offline/quantize/fixed_point.h"
 #include "runtime/core/mlp/engine.h"
@@ -197,6 +201,77 @@ TEST(Quantize, Int8AgreesWithFloatOnASmallNetwork) {
   EXPECT_EQ(ref.disagreements, r.disagreements);
   EXPECT_THROW(compare(m, q, random_inputs(m.input(), 10, 1), "no-such-kernel"),
                std::runtime_error);
+}
+
+// The weights and biases of every layer, in both precisions' storage.
+bool same_network(const QuantizedModel& a, const QuantizedModel& b) {
+  if (a.precision != b.precision || a.input_scale != b.input_scale ||
+      a.layers.size() != b.layers.size()) {
+    return false;
+  }
+  for (std::size_t l = 0; l < a.layers.size(); ++l) {
+    const QuantizedLayer& x = a.layers[l];
+    const QuantizedLayer& y = b.layers[l];
+    if (x.weights != y.weights || x.weights16 != y.weights16 || x.bias != y.bias ||
+        x.multiplier != y.multiplier || x.shift != y.shift || x.out_scale != y.out_scale) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The settings search screens every setting on part of a large calibration set and finishes the
+// best few on all of it; a calibration set the screen's budget affords is searched exhaustively.
+TEST(QuantizeSearch, ScreensALargeCalibrationSetAndFinishesTheBest) {
+  const FloatMlp m = small_net(21);
+  const Eigen::MatrixXf calibration = random_inputs(m.input(), 6000, 22);
+  QuantizeOptions exhaustive;
+  exhaustive.search = true;
+  exhaustive.precision = PrecisionChoice::kInt8;
+  QuantizeDiagnostics all;
+  const QuantizedModel full = quantize(m, calibration, exhaustive, &all);
+  EXPECT_EQ(all.candidates, 24U);  // the int8 grid, no screen: 6,000 columns are affordable
+
+  QuantizeOptions screened = exhaustive;
+  // 1,024 columns (the floor) of this network's 6,000 are screened.
+  screened.screen_mac_budget = 1.0;
+  screened.search_finalists = 3;
+  QuantizeDiagnostics d;
+  const QuantizedModel q = quantize(m, calibration, screened, &d);
+  EXPECT_EQ(d.candidates, 24U + 3U);
+  // The finalists are quantized on the whole set: the winner is a grid setting run as the
+  // exhaustive search would run it, and it is at most as good as the exhaustive search's.
+  QuantizeOptions winner = d.chosen;
+  winner.search = false;
+  QuantizeDiagnostics alone;
+  EXPECT_TRUE(same_network(q, quantize(m, calibration, winner, &alone)));
+  EXPECT_LE(d.validation_agreement, all.validation_agreement);
+  EXPECT_GT(d.validation_agreement, 0.9);
+
+  // One finalist per setting: the screen decides nothing, the result is the exhaustive one.
+  screened.search_finalists = 24;
+  QuantizeDiagnostics every;
+  EXPECT_TRUE(same_network(full, quantize(m, calibration, screened, &every)));
+  EXPECT_EQ(every.candidates, 24U);
+}
+
+// The candidates run on OpenMP's threads; the network chosen does not depend on how many.
+TEST(QuantizeSearch, TheSameNetworkOnOneThreadAsOnSeveral) {
+  const FloatMlp m = small_net(23);
+  const Eigen::MatrixXf calibration = random_inputs(m.input(), 3000, 24);
+  QuantizeOptions options;
+  options.search = true;
+  options.precision = PrecisionChoice::kAuto;
+  const QuantizedModel threaded = quantize(m, calibration, options);
+#if defined(_OPENMP)
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const QuantizedModel single = quantize(m, calibration, options);
+  omp_set_num_threads(threads);
+  EXPECT_TRUE(same_network(threaded, single));
+#else
+  EXPECT_TRUE(same_network(threaded, quantize(m, calibration, options)));
+#endif
 }
 
 TEST(RandomInputs, InRangeAndSeeded) {
