@@ -12,6 +12,7 @@ add_library(acas_verify STATIC
   observation_bounds.cc
   state_verifier.cc
   symmetry.cc
+  integer_bounds.cc
   integer_verifier.cc)
 target_include_directories(acas_verify PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(acas_verify PUBLIC acas_model acas_mlp acas_obs Eigen3::Eigen PRIVATE Threads::Threads)

@@ -23,20 +23,13 @@
 
 #include <Eigen/Core>
 
+#include "offline/verify/integer_bounds.h"
 #include "offline/verify/property.h"
 #include "offline/verify/verdict.h"
 #include "runtime/core/mlp/engine.h"
 #include "runtime/core/mlp/model_view.h"
 
 namespace acas::offline::verify {
-
-// How a property's numbers map onto the engine's physical inputs x and outputs q, per input and
-// output: x = input_mean + input_range * X, Y = (q - output_offset) / output_scale (the float
-// model's normalisation: VNN-COMP's ACAS Xu convention). Empty vectors: X = x, Y = q.
-struct IntegerUnits {
-  Eigen::VectorXd input_mean, input_range;
-  Eigen::VectorXd output_scale, output_offset;
-};
 
 struct IntegerVerifyResult {
   VerifyResult result;  // counterexample and outputs in the property's units (X and Y)

@@ -1,12 +1,17 @@
 #include "offline/verify/state_verifier.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <memory>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <utility>
 
+#include "offline/verify/integer_bounds.h"
 #include "offline/verify/network_bounds.h"
 #include "offline/verify/refutation.h"
 #include "runtime/core/advisory/actions.h"
@@ -79,8 +84,8 @@ Eigen::Index split_variable(const Box& box, const Box& network_box, const Eigen:
     }
     Box held = box;
     held.lo(i) = held.hi(i) = 0.5 * (box.lo(i) + box.hi(i));
-    const double gain = whole - weighed(normalized_bounds(observation_bounds(held, search.advisory),
-                                                          search.network->input()));
+    const double gain =
+        whole - weighed(search.bounds.network_box(observation_bounds(held, search.advisory)));
     const double full = region.hi(i) - region.lo(i);
     const double score = gain + 1e-12 * (box.hi(i) - box.lo(i)) / (full > 0.0 ? full : 1.0);
     if (score > best) {
@@ -89,6 +94,20 @@ Eigen::Index split_variable(const Box& box, const Box& network_box, const Eigen:
     }
   }
   return split;
+}
+
+// How far y stays from the unsafe set: the least, over its conjunctions, of the most that one of
+// their constraints is exceeded by (<= 0 inside, up to strictness).
+double excess(const std::vector<Conjunction>& unsafe, const Eigen::VectorXd& y) {
+  double least = std::numeric_limits<double>::infinity();
+  for (const Conjunction& term : unsafe) {
+    double most = -std::numeric_limits<double>::infinity();
+    for (const LinearConstraint& c : term) {
+      most = std::max(most, c.coefficients.dot(y) - c.bound);
+    }
+    least = std::min(least, most);
+  }
+  return least;
 }
 
 }  // namespace
@@ -128,11 +147,26 @@ StateProperty to_state_property(const Property& stated) {
 
 StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& options) {
   const auto start = Clock::now();
-  const FloatMlp& net = *search.network;
-  const NetworkBounds bounds(net);
-  const std::vector<Conjunction> raw = to_raw_outputs(search.unsafe, net);
-  const Eigen::MatrixXd rows = constraint_rows(raw, net.output_dim());
-  std::vector<Box> pending(search.regions.rbegin(), search.regions.rend());
+  struct Pending {
+    Box box;
+    bool centre_tried = false;
+  };
+  std::vector<Pending> pending;
+  for (auto region = search.regions.rbegin(); region != search.regions.rend(); ++region) {
+    pending.push_back({*region, false});
+  }
+  struct Candidate {
+    State state;
+    Eigen::VectorXf outputs;
+    bool violates = false;
+    double excess = 0.0;
+  };
+  const auto try_centre = [&](const Box& box) {
+    Candidate c{centre_of(box), {}, false, 0.0};
+    c.violates = search.violates(c.state, c.outputs);
+    c.excess = excess(search.unsafe, c.outputs.cast<double>());
+    return c;
+  };
   StateVerifyResult out;
   VerifyResult& r = out.result;
   const auto found = [&](const State& s, Eigen::VectorXf y) {
@@ -166,32 +200,44 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
       r.reason = "the time limit of " + std::to_string(options.timeout_seconds) + " s ran out";
       break;
     }
-    Box box = std::move(pending.back());
+    Pending p = std::move(pending.back());
     pending.pop_back();
     ++r.boxes;
-    const Box features = observation_bounds(box, search.advisory);
-    const Box network_box = normalized_bounds(features, net.input());
-    const Refutation ref = refute(bounds, rows, raw, network_box);
+    const Box features = observation_bounds(p.box, search.advisory);
+    const Box network_box = search.bounds.network_box(features);
+    const Refutation ref = search.bounds.refute(network_box);
     if (ref.safe) {
       continue;
     }
-    const State s = centre_of(box);
-    Eigen::VectorXf y;
-    if (search.violates(s, y)) {
-      found(s, y);
-      break;
+    if (!p.centre_tried) {
+      const Candidate c = try_centre(p.box);
+      if (c.violates) {
+        found(c.state, c.outputs);
+        break;
+      }
     }
-    const Eigen::Index split = split_variable(box, network_box, ref.live_row, search);
+    const Eigen::Index split = split_variable(p.box, network_box, ref.live_row, search);
     if (split < 0) {
       narrow = true;
       continue;
     }
-    Box other = box;
-    const double mid = 0.5 * (box.lo(split) + box.hi(split));
-    box.hi(split) = mid;
-    other.lo(split) = mid;
-    pending.push_back(std::move(other));
-    pending.push_back(std::move(box));
+    Pending lower{p.box, true};
+    Pending upper{std::move(p.box), true};
+    const double mid = 0.5 * (lower.box.lo(split) + lower.box.hi(split));
+    lower.box.hi(split) = mid;
+    upper.box.lo(split) = mid;
+    const Candidate a = try_centre(lower.box);
+    const Candidate b = a.violates ? a : try_centre(upper.box);
+    if (b.violates) {
+      found(b.state, b.outputs);
+      break;
+    }
+    // Depth first into the half whose centre comes nearer the unsafe set: where the quantized
+    // observation's corners are unreachable, bisection alone would descend to the float
+    // resolution near every quantization step before it meets a counterexample.
+    const bool lower_first = a.excess <= b.excess;
+    pending.push_back(std::move(lower_first ? upper : lower));
+    pending.push_back(std::move(lower_first ? lower : upper));
   }
   r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (r.verdict != Verdict::kViolated && r.reason.empty()) {
@@ -206,6 +252,15 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
   return out;
 }
 
+StateBounds float_state_bounds(const FloatMlp& network, const std::vector<Conjunction>& unsafe) {
+  const auto bounds = std::make_shared<const NetworkBounds>(network);
+  auto raw = std::make_shared<const std::vector<Conjunction>>(to_raw_outputs(unsafe, network));
+  auto rows = std::make_shared<const Eigen::MatrixXd>(constraint_rows(*raw, network.output_dim()));
+  return {
+      [input = network.input()](const Box& features) { return normalized_bounds(features, input); },
+      [bounds, raw, rows](const Box& box) { return refute(*bounds, *rows, *raw, box); }};
+}
+
 StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& property,
                                const VerifyOptions& options, std::size_t samples) {
   if (model.input_dim() != static_cast<Eigen::Index>(obs::kFeatureCount) ||
@@ -218,7 +273,7 @@ StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& prope
   }
   Property stated;
   stated.unsafe = property.unsafe;
-  StateSearch search{&model,
+  StateSearch search{float_state_bounds(model, property.unsafe),
                      property.regions,
                      property.advisory,
                      property.unsafe,
@@ -229,6 +284,77 @@ StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& prope
                      },
                      samples};
   return search_states(search, options);
+}
+
+StateVerifyResult verify_state_integer(const mlp::ModelView& view, mlp::Engine& engine,
+                                       const StateProperty& property, const VerifyOptions& options,
+                                       std::size_t samples) {
+  if (view.num_layers == 0 || !engine.initialized()) {
+    throw std::invalid_argument("verify_state_integer: no network (the blob is not armed)");
+  }
+  const std::size_t inputs = view.layers[0].inputs;
+  const std::size_t outputs = view.layers[view.num_layers - 1].outputs;
+  if (inputs != obs::kFeatureCount || property.outputs != static_cast<Eigen::Index>(outputs)) {
+    throw std::invalid_argument(property.source + " speaks of the " +
+                                std::to_string(obs::kFeatureCount) + " observation features and " +
+                                std::to_string(property.outputs) +
+                                " outputs; the blob's network takes " + std::to_string(inputs) +
+                                " inputs and gives " + std::to_string(outputs));
+  }
+  // The engine's outputs are the reported ones: the property's units are the engine's own.
+  const auto bounds = std::make_shared<const IntegerBounds>(view, property.unsafe, IntegerUnits{});
+  const StateBounds state_bounds{
+      [bounds](const Box& features) {
+        // Monotone in each feature: the feature box's ends quantize to the ends of its
+        // quantized box.
+        Box z{Eigen::VectorXd(features.lo.size()), Eigen::VectorXd(features.lo.size())};
+        for (Eigen::Index i = 0; i < features.lo.size(); ++i) {
+          const auto k = static_cast<std::size_t>(i);
+          z.lo(i) = bounds->quantize(k, static_cast<float>(features.lo(i)));
+          z.hi(i) = bounds->quantize(k, static_cast<float>(features.hi(i)));
+        }
+        return z;
+      },
+      [bounds](const Box& z) {
+        IntBox box;
+        for (Eigen::Index i = 0; i < z.lo.size(); ++i) {
+          box.lo.push_back(static_cast<std::int32_t>(z.lo(i)));
+          box.hi.push_back(static_cast<std::int32_t>(z.hi(i)));
+        }
+        Refutation r;
+        if (bounds->refuted_by_intervals(box)) {
+          r.safe = true;
+          return r;
+        }
+        const IntegerOutcome o = bounds->refuted(box);
+        r.safe = o.safe;
+        r.live_row = o.split_row;
+        return r;
+      }};
+  Property stated;
+  stated.unsafe = property.unsafe;
+  StateSearch search{state_bounds,
+                     property.regions,
+                     property.advisory,
+                     property.unsafe,
+                     [&](const State& s, Eigen::VectorXf& y) {
+                       const auto o = observe(s, property.advisory);
+                       y.resize(static_cast<Eigen::Index>(outputs));
+                       const mlp::EngineStatus status =
+                           engine.infer(o, 1, std::span<float>(y.data(), outputs));
+                       if (status != mlp::EngineStatus::kOk) {
+                         throw std::runtime_error(std::string("the runtime engine failed: ") +
+                                                  mlp::to_string(status));
+                       }
+                       return unsafe_term(stated, y.cast<double>()) >= 0;
+                     },
+                     samples};
+  // The bounds' small products are quicker on the calling thread than shared out by Eigen.
+  const int eigen_threads = Eigen::nbThreads();
+  Eigen::setNbThreads(1);
+  StateVerifyResult result = search_states(search, options);
+  Eigen::setNbThreads(eigen_threads);
+  return result;
 }
 
 }  // namespace acas::offline::verify

@@ -6,9 +6,10 @@
 //
 // Branch and bound over the STATE box: each box's feature box (observation_bounds) is
 // normalised as the model normalises (in float, mirrored with outward rounding) and the network
-// bounded over it (refutation.h); a box not shown safe has its centre state run through the real
-// builder and the plain evaluator, and is otherwise bisected, which tightens the features'
-// over-approximation too. One thread.
+// bounded over it (refutation.h), or for a blob's integer network the engine's quantization of it
+// bounded by IntegerBounds (integer_bounds.h); a box not shown safe has its centre state run
+// through the real builder and the network's evaluator, and is otherwise bisected, which
+// tightens the features' over-approximation too. One thread.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,8 +20,11 @@
 #include "offline/model/float_mlp.h"
 #include "offline/verify/observation_bounds.h"
 #include "offline/verify/property.h"
+#include "offline/verify/refutation.h"
 #include "offline/verify/verdict.h"
 #include "runtime/core/advisory/advisory_state.h"
+#include "runtime/core/mlp/engine.h"
+#include "runtime/core/mlp/model_view.h"
 
 namespace acas::offline::verify {
 
@@ -46,11 +50,25 @@ struct StateVerifyResult {
   Eigen::VectorXf observation;  // the builder's observation of it
 };
 
-// The search itself, for any network over the observation: `unsafe` over its reported outputs.
-// `violates` decides a candidate state by plain evaluation (the real builder, the network's
-// evaluator) and writes the outputs it shows; only a state it confirms is a counterexample.
+// The bounds' side of the search, for any network over the observation: the network's input box
+// for a box of features (normalised for a float network, the engine's quantized inputs for a
+// blob's), and whether the network's bounds over it refute every unsafe conjunction (if not, the
+// live constraint's lower bound over those inputs says which state variable to split). Both are
+// called concurrently from the search's threads.
+struct StateBounds {
+  std::function<Box(const Box& features)> network_box;
+  std::function<Refutation(const Box& network_box)> refute;
+};
+
+// A float network's (FloatMlp: its normalisation and NetworkBounds), `unsafe` over its reported
+// outputs.
+StateBounds float_state_bounds(const FloatMlp& network, const std::vector<Conjunction>& unsafe);
+
+// The search itself. `violates` decides a candidate state by plain evaluation (the real builder,
+// the network's evaluator) and writes the outputs it shows; only a state it confirms is a
+// counterexample. `unsafe`, over those outputs, says which half of a box to search first.
 struct StateSearch {
-  const FloatMlp* network = nullptr;
+  StateBounds bounds;
   std::vector<Box> regions;
   advisory::AdvisoryState advisory;
   std::vector<Conjunction> unsafe;
@@ -67,5 +85,16 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
 // observation or the output counts differ.
 StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& property,
                                const VerifyOptions& options, std::size_t samples = 0);
+
+// The property for a blob's integer network, as the runtime engine computes it: `view` its
+// tensors (blob::verify of the blob), `engine` the same network armed. Per state box, the
+// engine's quantization of the feature box's ends bounds the quantized observation (it is
+// monotone in each feature) and IntegerBounds decides it; a counterexample is a state whose
+// builder's observation, run through `engine`, meets the unsafe set (over the engine's outputs).
+// Throws std::invalid_argument when the network does not take the observation or the output
+// counts differ.
+StateVerifyResult verify_state_integer(const mlp::ModelView& view, mlp::Engine& engine,
+                                       const StateProperty& property, const VerifyOptions& options,
+                                       std::size_t samples = 0);
 
 }  // namespace acas::offline::verify

@@ -135,11 +135,12 @@ StateVerifyResult verify_symmetry(const FloatMlp& model, const std::vector<Box>&
                                   const VerifyOptions& options, std::size_t samples) {
   const FloatMlp pair = mirrored_pair(model);
   const advisory::AdvisoryState mirrored = mirror(advisory);
+  const std::vector<Conjunction> unsafe = asymmetry(model);
   StateSearch search{
-      &pair,
+      float_state_bounds(pair, unsafe),
       regions,
       advisory,
-      asymmetry(model),
+      unsafe,
       [&](const State& s, Eigen::VectorXf& y) {
         const auto o = observe(s, advisory);
         const auto om = observe(mirror(s), mirrored);

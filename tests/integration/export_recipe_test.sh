@@ -84,6 +84,19 @@ print("\n".join(["(declare-const X_%d Real)" % i for i in range(25)] +
 }
 box_property '>=' 1e9 > "${work}/holds.vnnlib"
 box_property '<=' 1e9 > "${work}/violated.vnnlib"
+state_property() {  # OP BOUND -> the same over encounter states (acas verify --state's form)
+  /usr/bin/python3 -c '
+import sys
+op, bound = sys.argv[1], sys.argv[2]
+lo = [250, 0, 0, 3000, -100, -100, -260, 0, 0, 4, 0]
+hi = [260, 0, 0, 4000, 100, 100, -250, 0, 0, 4, 0]
+print("\n".join(["(declare-const X_%d Real)" % i for i in range(11)] +
+                 ["(declare-const Y_%d Real)" % j for j in range(9)] +
+                 ["(assert (>= X_%d %s))\n(assert (<= X_%d %s))" % (i, lo[i], i, hi[i]) for i in range(11)] +
+                 ["(assert (%s Y_4 %s))" % (op, bound)]))' "$1" "$2"
+}
+state_property '>=' 1e9 > "${work}/state-holds.vnnlib"
+state_property '<=' 1e9 > "${work}/state-violated.vnnlib"
 "${acas}" verify --model "${work}/policy.blob" --pubkey "${work}/signer.pub" \
   --property "${work}/holds.vnnlib" --timeout 60 | tail -n 1 | grep -q '^holds' ||
   { echo "export_recipe_test: acas verify of the blob did not prove Y_4 < 1e9" >&2; exit 1; }
@@ -97,14 +110,17 @@ box_property '<=' 1e9 > "${work}/violated.vnnlib"
 # the earlier blob as it was.
 "${acas}" export --model "${model}" --key "${work}/signer.key" \
   --calibration-encounters "${work}/calibration.enc" --property "${work}/holds.vnnlib" \
-  -o "${work}/proved.blob" > "${work}/proved.log"
+  --state-property "${work}/state-holds.vnnlib" -o "${work}/proved.blob" > "${work}/proved.log"
 "${acas}" blob inspect "${work}/proved.blob" | sed -n '/^{$/,/^}$/p' > "${work}/proved.json"
 /usr/bin/python3 -c '
 import hashlib, json, sys
 p = json.load(open(sys.argv[1]))["properties"]
-assert len(p) == 1 and p[0]["result"] == "holds" and p[0]["units"] == "network", p
-assert p[0]["sha256"] == hashlib.sha256(open(sys.argv[2], "rb").read()).hexdigest(), p' \
-  "${work}/proved.json" "${work}/holds.vnnlib" ||
+assert len(p) == 2 and [r["result"] for r in p] == ["holds"] * 2, p
+assert [r["units"] for r in p] == ["network", "state"], p
+for r, f in zip(p, sys.argv[2:]):
+  assert r["sha256"] == hashlib.sha256(open(f, "rb").read()).hexdigest(), p
+  assert r["seconds"] >= 0 and "boxes" in r, p' \
+  "${work}/proved.json" "${work}/holds.vnnlib" "${work}/state-holds.vnnlib" ||
   { echo "export_recipe_test: the manifest does not record the property that holds" >&2; exit 1; }
 cp "${work}/proved.blob" "${work}/before.blob"
 if "${acas}" export --model "${model}" --key "${work}/signer.key" \
@@ -116,6 +132,26 @@ fi
 grep -q "property gate(s) violated: .*violated.vnnlib: no blob written" "${work}/blocked.txt" &&
   cmp -s "${work}/before.blob" "${work}/proved.blob" ||
   { echo "export_recipe_test: the blocked export did not say why or touched the blob: $(cat "${work}/blocked.txt")" >&2; exit 1; }
+# A violated state property blocks it the same way, after the engine's witness state.
+if "${acas}" export --model "${model}" --key "${work}/signer.key" \
+  --calibration-encounters "${work}/calibration.enc" \
+  --state-property "${work}/state-violated.vnnlib" -o "${work}/proved.blob" \
+  > "${work}/blocked-state.log" 2> "${work}/blocked-state.txt"; then
+  echo "export_recipe_test: a violated state property did not block the export" >&2; exit 1
+fi
+[ "$(wc -l < "${work}/blocked-state.txt")" -eq 1 ] &&
+  grep -q "property gate(s) violated: .*state-violated.vnnlib: no blob written" "${work}/blocked-state.txt" &&
+  grep -q "the engine's witness, a state: s_0 = " "${work}/blocked-state.log" &&
+  cmp -s "${work}/before.blob" "${work}/proved.blob" ||
+  { echo "export_recipe_test: the blocked state export did not say why or touched the blob: $(cat "${work}/blocked-state.txt")" >&2; exit 1; }
+# acas verify --state of the blob's integer network: the same answers.
+"${acas}" verify --model "${work}/policy.blob" --pubkey "${work}/signer.pub" --state \
+  --property "${work}/state-holds.vnnlib" --timeout 60 | tail -n 1 | grep -q '^holds' ||
+  { echo "export_recipe_test: acas verify --state of the blob did not prove Y_4 < 1e9" >&2; exit 1; }
+"${acas}" verify --model "${work}/policy.blob" --pubkey "${work}/signer.pub" --state \
+  --property "${work}/state-violated.vnnlib" | tail -n 1 |
+  grep -q '^violated (the counterexample above, re-checked by the observation builder and the runtime engine' ||
+  { echo "export_recipe_test: acas verify --state of the blob found no witness of Y_4 <= 1e9" >&2; exit 1; }
 # A blob sealed before network_units (the committed v1 reference blob) is refused network units,
 # with the way out.
 repo=$(dirname "$0")/../..
@@ -126,4 +162,4 @@ if "${acas}" verify --model "${repo}/tests/data/blob/v1-reference.blob" \
 fi
 grep -q "records no network_units.*--physical" "${work}/refused.txt" ||
   { echo "export_recipe_test: the refusal does not say why: $(cat "${work}/refused.txt")" >&2; exit 1; }
-echo "export_recipe_test: $(wc -l < "${work}/blob.csv") trace rows and the metrics are the same; output names as in the DBC; acas verify of the blob: holds and violated as they must; property gates: recorded, and blocking"
+echo "export_recipe_test: $(wc -l < "${work}/blob.csv") trace rows and the metrics are the same; output names as in the DBC; acas verify of the blob: holds and violated as they must; property gates (network and state units): recorded, and blocking"

@@ -76,6 +76,18 @@ std::string vector_text(const char* symbol, const Eigen::VectorXd& v) {
   return out.str();
 }
 
+const char* to_string(PropertyUnits units) {
+  switch (units) {
+    case PropertyUnits::kNetwork:
+      return "network";
+    case PropertyUnits::kPhysical:
+      return "physical";
+    case PropertyUnits::kState:
+      return "state";
+  }
+  return "?";
+}
+
 offline::verify::IntegerVerifyResult prove(BlobUnderProof& blob,
                                            const offline::verify::Property& property, bool physical,
                                            double timeout_seconds) {
@@ -84,38 +96,69 @@ offline::verify::IntegerVerifyResult prove(BlobUnderProof& blob,
                                          {timeout_seconds, 1});
 }
 
+offline::verify::StateVerifyResult prove_state(BlobUnderProof& blob,
+                                               const offline::verify::StateProperty& property,
+                                               double timeout_seconds, std::size_t samples) {
+  return offline::verify::verify_state_integer(blob.view, blob.armed.loader->engine(), property,
+                                               {timeout_seconds, 1}, samples);
+}
+
+namespace {
+
+// One gate's answer, and its witness as a line for the table.
+struct GateOutcome {
+  offline::verify::VerifyResult result;
+  std::string witness;
+};
+
+GateOutcome decide(BlobUnderProof& blob, const PropertyFile& file, double timeout_seconds) {
+  if (file.units == PropertyUnits::kState) {
+    const offline::verify::StateVerifyResult r = prove_state(
+        blob, offline::verify::to_state_property(offline::verify::read_vnnlib(file.path)),
+        timeout_seconds, kStateSamples);
+    return {r.result, "the engine's witness, a state: " +
+                          vector_text("s", r.result.counterexample.cast<double>())};
+  }
+  const offline::verify::IntegerVerifyResult r =
+      prove(blob, offline::verify::read_vnnlib(file.path), file.units == PropertyUnits::kPhysical,
+            timeout_seconds);
+  return {r.result,
+          "the engine's witness, physical: " + vector_text("x", r.physical_input.cast<double>())};
+}
+
+}  // namespace
+
 nlohmann::json enforce_property_gates(BlobUnderProof& blob, const std::vector<PropertyFile>& files,
                                       double timeout_seconds, const std::string& output) {
   nlohmann::json records = nlohmann::json::array();
   std::string violated;
   for (const PropertyFile& file : files) {
-    const offline::verify::IntegerVerifyResult r =
-        prove(blob, offline::verify::read_vnnlib(file.path), file.physical, timeout_seconds);
-    const char* units = file.physical ? "physical" : "network";
+    const GateOutcome g = decide(blob, file, timeout_seconds);
+    const offline::verify::VerifyResult& r = g.result;
+    const char* units = to_string(file.units);
     std::cout << "property " << file.path << " (" << units
-              << " units) on the integer network: " << offline::verify::to_string(r.result.verdict)
-              << std::fixed << std::setprecision(1) << " in " << r.result.seconds << " s, "
-              << r.result.boxes << " boxes" << std::defaultfloat
-              << (r.result.reason.empty() ? "" : " (" + r.result.reason + ")") << "\n";
-    if (r.result.verdict == offline::verify::Verdict::kViolated) {
-      std::cout << "  the engine's witness, physical: "
-                << vector_text("x", r.physical_input.cast<double>()) << "\n";
+              << " units) on the integer network: " << offline::verify::to_string(r.verdict)
+              << std::fixed << std::setprecision(1) << " in " << r.seconds << " s, " << r.boxes
+              << " boxes" << std::defaultfloat << (r.reason.empty() ? "" : " (" + r.reason + ")")
+              << "\n";
+    if (r.verdict == offline::verify::Verdict::kViolated) {
+      std::cout << "  " << g.witness << "\n";
       violated += (violated.empty() ? "" : ", ") + file.path;
     }
     nlohmann::json record = file_reference(file.path);
     record["units"] = units;
     record["network"] = "integer, as the runtime engine computes it";
-    record["result"] = offline::verify::to_string(r.result.verdict);
-    record["seconds"] = r.result.seconds;
-    record["boxes"] = r.result.boxes;
+    record["result"] = offline::verify::to_string(r.verdict);
+    record["seconds"] = r.seconds;
+    record["boxes"] = r.boxes;
     record["timeout_seconds"] = timeout_seconds;
     records.push_back(std::move(record));
   }
   if (!violated.empty()) {
     throw std::runtime_error("certification failed, property gate(s) violated: " + violated +
                              ": no blob written (" + output +
-                             " untouched); the witness above is an input at which the engine "
-                             "breaks the property");
+                             " untouched); the witness above is an input (or a state) at which "
+                             "the engine breaks the property");
   }
   return records;
 }

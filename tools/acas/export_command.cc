@@ -46,7 +46,7 @@ struct ExportArgs {
   int seed_index = -1;
   std::vector<std::string> gates;
   // VNN-LIB properties the blob's integer network must not violate, in network or physical units.
-  std::vector<std::string> properties, physical_properties;
+  std::vector<std::string> properties, physical_properties, state_properties;
   double property_timeout = 60.0;
 };
 
@@ -89,7 +89,7 @@ void write_blob_file(const std::string& output, const offline::ExportResult& res
 }
 
 bool has_property_gates(const ExportArgs& a) {
-  return !a.properties.empty() || !a.physical_properties.empty();
+  return !a.properties.empty() || !a.physical_properties.empty() || !a.state_properties.empty();
 }
 
 // The property gates, decided on the integer network of the blob as sealed: a violated property
@@ -99,10 +99,13 @@ void prove_property_gates(const ExportArgs& a, const offline::ExportResult& seal
                           offline::ExportSettings& settings) {
   std::vector<PropertyFile> files;
   for (const std::string& p : a.properties) {
-    files.push_back({p, false});
+    files.push_back({p, PropertyUnits::kNetwork});
   }
   for (const std::string& p : a.physical_properties) {
-    files.push_back({p, true});
+    files.push_back({p, PropertyUnits::kPhysical});
+  }
+  for (const std::string& p : a.state_properties) {
+    files.push_back({p, PropertyUnits::kState});
   }
   BlobUnderProof blob = open_for_proof(sealed.blob, key.public_key, kernel, a.output);
   settings.provenance["properties"] =
@@ -312,6 +315,10 @@ void add_export_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--physical-property", a->physical_properties,
                   "The same, for a property over physical inputs and the engine's outputs")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--state-property", a->state_properties,
+                  "The same, for a property over encounter states through the observation builder "
+                  "(acas verify --state's form: X_0..X_10, the engine's outputs)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--property-timeout", a->property_timeout,
                   "Seconds per property before it is recorded unknown (0: no limit)")

@@ -168,24 +168,63 @@ Eigen::VectorXd to_double(const Eigen::VectorXf& v) {
   return v.cast<double>();
 }
 
+void print_state_property(const VerifyArgs& a, const offline::verify::StateProperty& property) {
+  std::cout << "property " << a.property << " (encounter states through the observation builder"
+            << (a.mirror ? "; the mirror symmetry" : "; reported outputs")
+            << "): " << property.regions.size() << " state box(es), previous advisory "
+            << advisory::action_name(property.advisory.previous_action()) << ", alert "
+            << property.advisory.alert_seconds() << " s\n";
+}
+
+// The witness rows of a state property: the state, its observation, the outputs there.
+std::vector<WitnessRow> state_witness(const offline::verify::StateVerifyResult& r) {
+  return {{"counterexample state:       ", "s", "state", to_double(r.result.counterexample)},
+          {"its observation:            ", "x", "observation", to_double(r.observation)},
+          {"reported outputs there:     ", "y", "reported_output", to_double(r.result.outputs)}};
+}
+
+// A property over encounter states on a blob's integer network, as the runtime engine computes
+// it: the witness is a state that the observation builder and the engine confirm.
+void verify_blob_states(const VerifyArgs& a) {
+  if (a.mirror) {
+    throw std::invalid_argument(
+        "--mirror decides the float network only; the mirror symmetry of a blob's integer "
+        "network is not implemented (drop --pubkey and verify the blob's .fmlp)");
+  }
+  const mlp::KernelOps& kernel = choose_kernel("");
+  BlobUnderProof blob = open_for_proof(offline::read_file(a.model),
+                                       offline::read_public_key(a.pubkey), kernel, a.model);
+  const mlp::ModelView& view = blob.view;
+  const offline::verify::StateProperty property =
+      offline::verify::to_state_property(offline::verify::read_vnnlib(a.property));
+  std::cout << "blob " << a.model << ": " << view.layers[0].inputs << " inputs, " << view.num_layers
+            << " weight layers, " << view.layers[view.num_layers - 1].outputs << " outputs, "
+            << offline::to_string(view.precision) << ", armed on kernel "
+            << mlp::to_string(kernel.id) << "\n";
+  print_state_property(a, property);
+  const offline::verify::StateVerifyResult r = prove_state(blob, property, a.timeout, a.samples);
+  nlohmann::json report = {
+      {"network", "blob"}, {"precision", offline::to_string(view.precision)}, {"over", "state"}};
+  if (r.result.verdict == offline::verify::Verdict::kViolated) {
+    report_witness(state_witness(r), report);
+  }
+  finish(a, r.result, report,
+         "the observation builder and the runtime engine on the verified blob");
+}
+
 // A property over encounter states (--state), or the mirror symmetry over a region of them
 // (--mirror), for a float network: the witness is a state, shown with its observation.
 void verify_encounter_states(const VerifyArgs& a) {
   if (!a.pubkey.empty()) {
-    throw std::invalid_argument(
-        "--state and --mirror decide the float network only; the blob's integer network over "
-        "encounter states is not implemented (drop --pubkey, verify the blob's .fmlp)");
+    verify_blob_states(a);
+    return;
   }
   const offline::FloatMlp model = load_network(a.model);
   const offline::verify::StateProperty property =
       offline::verify::to_state_property(offline::verify::read_vnnlib(a.property, a.mirror));
   std::cout << "model " << a.model << ": " << model.input_dim() << " inputs, " << model.num_layers()
             << " weight layers, " << model.output_dim() << " outputs\n";
-  std::cout << "property " << a.property << " (encounter states through the observation builder"
-            << (a.mirror ? "; the mirror symmetry" : "; reported outputs")
-            << "): " << property.regions.size() << " state box(es), previous advisory "
-            << advisory::action_name(property.advisory.previous_action()) << ", alert "
-            << property.advisory.alert_seconds() << " s\n";
+  print_state_property(a, property);
   const offline::verify::VerifyOptions options{a.timeout, a.threads};
   const offline::verify::StateVerifyResult r =
       a.mirror ? offline::verify::verify_symmetry(model, property.regions, property.advisory,
@@ -193,21 +232,17 @@ void verify_encounter_states(const VerifyArgs& a) {
                : offline::verify::verify_state(model, property, options, a.samples);
   nlohmann::json report = {{"network", "float"}, {"over", a.mirror ? "mirror" : "state"}};
   if (r.result.verdict == offline::verify::Verdict::kViolated) {
-    std::vector<WitnessRow> rows{
-        {"counterexample state:       ", "s", "state", to_double(r.result.counterexample)},
-        {"its observation:            ", "x", "observation", to_double(r.observation)}};
-    const Eigen::VectorXd y = to_double(r.result.outputs);
+    std::vector<WitnessRow> rows = state_witness(r);
     if (a.mirror) {
+      const Eigen::VectorXd y = to_double(r.result.outputs);
       const Eigen::Index k = model.output_dim();
-      rows.push_back({"outputs there:              ", "y", "reported_output", y.head(k)});
+      rows.back() = {"outputs there:              ", "y", "reported_output", y.head(k)};
       rows.push_back({"outputs at the mirror:      ", "y'", "mirrored_output", y.tail(k)});
       const auto action = static_cast<std::uint8_t>(model.select(r.result.outputs.head(k)));
       const auto mirrored = static_cast<std::uint8_t>(model.select(r.result.outputs.tail(k)));
       std::cout << "advisory " << advisory::action_name(action) << " there, "
                 << advisory::action_name(mirrored) << " at the mirror (not "
                 << advisory::action_name(offline::verify::mirror_action(action)) << ")\n";
-    } else {
-      rows.push_back({"reported outputs there:     ", "y", "reported_output", y});
     }
     report_witness(rows, report);
   }
@@ -245,7 +280,7 @@ void add_verify_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--pubkey", a->pubkey,
                   "Public key of a blob (PREFIX.pub): verify the integer network the runtime "
-                  "engine computes")
+                  "engine computes (with --state too)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--property", a->property, "VNN-LIB property (its asserts: the unsafe set)")
       ->required()

@@ -4,6 +4,7 @@
 acas_add_test(offline_verify_test
   SOURCES vnnlib_test.cc network_bounds_test.cc float_verifier_test.cc integer_verifier_test.cc
     observation_bounds_test.cc state_verifier_test.cc symmetry_test.cc
+    state_integer_verifier_test.cc
   LIBS acas_verify acas_nnet acas_model acas_random_network
   LABELS offline verify)
 target_compile_definitions(offline_verify_test PRIVATE

@@ -79,14 +79,21 @@ TEST(Symmetry, ThePairEvaluatesTheModelAtTheMirror) {
 }
 
 // Symmetric by construction: where one advisory wins throughout (sin_bearing 0.6 - 0.95, LEFT)
-// the symmetry holds; across the LEFT / COC boundary it is never violated (the bounds cannot
-// refute a tie, so unknown is allowed there, a wrong answer is not).
+// the symmetry holds. Across the LEFT / COC boundary the bounds cannot refute a tie, so unknown
+// is allowed there; a violated is only right at an exact float tie, where argmax's first index
+// (LEFT before COC, COC before RIGHT) breaks the mirror: the search, which descends toward the
+// unsafe set, finds one.
 TEST(Symmetry, HoldsForASymmetricNetwork) {
   const FloatMlp model = turn_away(1.0F);
   const StateVerifyResult r = verify_symmetry(model, ahead_right(1600, 3000), {}, {20.0, 1});
   EXPECT_EQ(r.result.verdict, Verdict::kHolds) << r.result.reason;
   const StateVerifyResult across = verify_symmetry(model, ahead_right(0, 3000), {}, {2.0, 1});
-  EXPECT_NE(across.result.verdict, Verdict::kViolated);
+  if (across.result.verdict == Verdict::kViolated) {
+    const Eigen::VectorXf& y = across.result.outputs;
+    EXPECT_EQ(y(kClearLeft), y(advisory::kClearOfConflict)) << "a violation away from a tie";
+    EXPECT_EQ(y(advisory::kActionCount + kClearRight),
+              y(advisory::kActionCount + advisory::kClearOfConflict));
+  }
 }
 
 // CLEAR-RIGHT scored at 0.5 relu(-sin_bearing): at the mirror COC wins instead.
