@@ -4,16 +4,15 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <limits>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include "offline/verify/network_bounds.h"
 #include "offline/verify/refutation.h"
+#include "offline/verify/shared_search.h"
 
 namespace acas::offline::verify {
 namespace {
@@ -40,33 +39,18 @@ struct Outcome {
 class Search {
  public:
   Search(const FloatMlp& model, const Property& property, const VerifyOptions& options)
-      : model_(model),
-        property_(property),
-        bounds_(model),
-        options_(options),
-        threads_(std::max(
-            1U, options.threads != 0 ? options.threads : std::thread::hardware_concurrency())) {
+      : model_(model), property_(property), bounds_(model), options_(options) {
     constraints_ = constraint_rows(property.unsafe, property.outputs);
     for (const Box& b : property.regions) {
-      pending_.push_back(b);
       widths_.push_back(b.hi - b.lo);
-    }
-    if (options_.timeout_seconds > 0.0) {
-      deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                     std::chrono::duration<double>(options_.timeout_seconds));
     }
   }
 
   VerifyResult run() {
     const auto start = Clock::now();
-    std::vector<std::thread> workers;
-    for (unsigned t = 1; t < threads_; ++t) {
-      workers.emplace_back([this] { work(); });
-    }
-    work();
-    for (std::thread& w : workers) {
-      w.join();
-    }
+    const bool timed_out = search_shared(
+        property_.regions, options_.threads, deadline_after(options_.timeout_seconds),
+        [this](Box box, std::vector<Box>& parts) { return step(std::move(box), parts); });
     VerifyResult r;
     r.boxes = boxes_.load();
     r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -74,7 +58,7 @@ class Search {
       r.verdict = Verdict::kViolated;
       r.counterexample = *counterexample_;
       r.outputs = outputs_;
-    } else if (timed_out_) {
+    } else if (timed_out) {
       r.reason = "the time limit of " + std::to_string(options_.timeout_seconds) + " s ran out";
     } else if (narrow_) {
       r.reason =
@@ -87,74 +71,34 @@ class Search {
   }
 
  private:
-  // Depth first on the thread's own box; the other half goes to the shared pool, where an idle
-  // thread finds it.
-  void work() {
-    std::optional<Box> box;
-    for (;;) {
-      if (!box) {
-        std::unique_lock lock(mutex_);
-        ++idle_;
-        // Every waiting thread counts itself idle: the search is over when all are and nothing
-        // is pending.
-        ready_.wait(lock, [&] { return stop_ || !pending_.empty() || idle_ == threads_; });
-        if (stop_ || pending_.empty()) {
-          stop_ = true;
-          ready_.notify_all();
-          return;
-        }
-        --idle_;
-        box = std::move(pending_.back());
-        pending_.pop_back();
+  bool step(Box box, std::vector<Box>& parts) {
+    const Outcome o = bound(box);
+    ++boxes_;
+    if (o.counterexample) {
+      std::lock_guard lock(mutex_);
+      if (!counterexample_) {
+        counterexample_ = o.counterexample;
+        outputs_ = o.outputs;
       }
-      if (stop_.load(std::memory_order_relaxed)) {
-        return;  // another thread found a counterexample, or ran out of time
-      }
-      if (deadline_ && Clock::now() > *deadline_) {
-        finish([&] { timed_out_ = true; });
-        return;
-      }
-      const Outcome o = bound(*box);
-      ++boxes_;
-      if (o.counterexample) {
-        finish([&] {
-          counterexample_ = o.counterexample;
-          outputs_ = o.outputs;
-        });
-        return;
-      }
-      if (o.safe) {
-        box.reset();
-        continue;
-      }
-      if (o.split < 0) {
-        narrow_ = true;
-        box.reset();
-        continue;
-      }
-      // Depth first into the half where the live constraint's bound dips lower, where a
-      // counterexample is likelier; the other half waits in the pool.
-      Box other = *box;
-      const double mid = 0.5 * (box->lo(o.split) + box->hi(o.split));
-      const bool upper_first = o.slope_toward_upper;
-      (upper_first ? box->lo : box->hi)(o.split) = mid;
-      (upper_first ? other.hi : other.lo)(o.split) = mid;
-      {
-        std::lock_guard lock(mutex_);
-        pending_.push_back(std::move(other));
-      }
-      ready_.notify_one();
+      return true;
     }
-  }
-
-  template <typename F>
-  void finish(F&& record) {
-    std::lock_guard lock(mutex_);
-    if (!stop_) {
-      record();
+    if (o.safe) {
+      return false;
     }
-    stop_ = true;
-    ready_.notify_all();
+    if (o.split < 0) {
+      narrow_ = true;
+      return false;
+    }
+    // Depth first into the half where the live constraint's bound dips lower, where a
+    // counterexample is likelier; the other half waits in the pool.
+    Box other = box;
+    const double mid = 0.5 * (box.lo(o.split) + box.hi(o.split));
+    const bool upper_first = o.slope_toward_upper;
+    (upper_first ? box.lo : box.hi)(o.split) = mid;
+    (upper_first ? other.hi : other.lo)(o.split) = mid;
+    parts.push_back(std::move(other));
+    parts.push_back(std::move(box));
+    return false;
   }
 
   // The plain evaluator at x (double, clamped into the box): unsafe or not.
@@ -230,16 +174,9 @@ class Search {
   const NetworkBounds bounds_;
   Eigen::MatrixXd constraints_;  // every constraint of every conjunction, one per row
   const VerifyOptions options_;
-  const unsigned threads_;
-  std::optional<Clock::time_point> deadline_;
   std::vector<Eigen::VectorXd> widths_;
 
   std::mutex mutex_;
-  std::condition_variable ready_;
-  std::vector<Box> pending_;
-  unsigned idle_ = 0;
-  std::atomic<bool> stop_{false};
-  bool timed_out_ = false;
   std::atomic<bool> narrow_{false};
   std::optional<Eigen::VectorXf> counterexample_;
   Eigen::VectorXf outputs_;

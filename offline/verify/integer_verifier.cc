@@ -1,14 +1,18 @@
 #include "offline/verify/integer_verifier.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "offline/verify/shared_search.h"
 
 namespace acas::offline::verify {
 namespace {
@@ -60,55 +64,17 @@ class IntegerSearch {
 
   IntegerVerifyResult run() {
     const auto start = Clock::now();
-    const Clock::time_point deadline =
-        options_.timeout_seconds > 0.0
-            ? start + std::chrono::duration_cast<Clock::duration>(
-                          std::chrono::duration<double>(options_.timeout_seconds))
-            : Clock::time_point::max();
-    std::vector<IntBox> pending;
+    std::vector<IntBox> roots;
     for (std::size_t r = 0; r < property_.regions.size(); ++r) {
       if (std::optional<IntBox> box = quantized_region(r)) {
-        pending.push_back(std::move(*box));
+        roots.push_back(std::move(*box));
       }
     }
-    bool timed_out = false;
-    while (!pending.empty() && !found_) {
-      if ((boxes_ % 64) == 0 && Clock::now() > deadline) {
-        timed_out = true;
-        break;
-      }
-      IntBox box = std::move(pending.back());
-      pending.pop_back();
-      ++boxes_;
-      if (is_point(box)) {
-        evaluate(box.lo, box.region);
-        continue;
-      }
-      if (bounds_.refuted_by_intervals(box)) {
-        continue;
-      }
-      std::vector<std::int32_t> centre(inputs_);
-      for (std::size_t i = 0; i < inputs_; ++i) {
-        centre[i] = box.lo[i] + (box.hi[i] - box.lo[i]) / 2;
-      }
-      if (evaluate(centre, box.region)) {
-        break;
-      }
-      if (points(box) <= kSubstitutedPoints) {
-        split(std::move(box), bounds_.first_layer_weights(), pending);
-        continue;
-      }
-      const IntegerOutcome o = bounds_.refuted(box);
-      if (o.safe) {
-        continue;
-      }
-      if (evaluate(corner(o.corner_row, box), box.region)) {
-        break;
-      }
-      split(std::move(box), o.split_row, pending);
-    }
+    const bool timed_out = search_shared(
+        std::move(roots), options_.threads, deadline_after(options_.timeout_seconds),
+        [this](IntBox box, std::vector<IntBox>& parts) { return step(std::move(box), parts); });
     IntegerVerifyResult out = std::move(out_);
-    out.result.boxes = boxes_;
+    out.result.boxes = boxes_.load();
     out.result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     if (found_) {
       out.result.verdict = Verdict::kViolated;
@@ -122,6 +88,38 @@ class IntegerSearch {
   }
 
  private:
+  // One box: true when it holds a counterexample (recorded); otherwise its halves still to
+  // decide, if any.
+  bool step(IntBox box, std::vector<IntBox>& parts) {
+    ++boxes_;
+    if (is_point(box)) {
+      return evaluate(box.lo, box.region);
+    }
+    if (bounds_.refuted_by_intervals(box)) {
+      return false;
+    }
+    std::vector<std::int32_t> centre(inputs_);
+    for (std::size_t i = 0; i < inputs_; ++i) {
+      centre[i] = box.lo[i] + (box.hi[i] - box.lo[i]) / 2;
+    }
+    if (evaluate(centre, box.region)) {
+      return true;
+    }
+    if (points(box) <= kSubstitutedPoints) {
+      split(std::move(box), bounds_.first_layer_weights(), parts);
+      return false;
+    }
+    const IntegerOutcome o = bounds_.refuted(box);
+    if (o.safe) {
+      return false;
+    }
+    if (evaluate(corner(o.corner_row, box), box.region)) {
+      return true;
+    }
+    split(std::move(box), o.split_row, parts);
+    return false;
+  }
+
   // The physical float range of region r's input i, inside the region (rounded inward).
   std::pair<float, float> physical_range(std::size_t r, std::size_t i) const {
     const Box& b = property_.regions[r];
@@ -197,6 +195,8 @@ class IntegerSearch {
       x[i] = *found;
     }
     std::vector<float> q(outputs_);
+    // One engine (one arena) for every thread.
+    std::lock_guard lock(engine_mutex_);
     const mlp::EngineStatus status = engine_.infer(x, 1, q);
     if (status != mlp::EngineStatus::kOk) {
       throw std::runtime_error(std::string("the runtime engine failed: ") + mlp::to_string(status));
@@ -205,6 +205,9 @@ class IntegerSearch {
         property_outputs(Eigen::Map<const Eigen::VectorXf>(q.data(), outputs_).cast<double>());
     if (unsafe_term(property_, y) < 0) {
       return false;
+    }
+    if (found_) {
+      return true;  // another thread's witness stands
     }
     found_ = true;
     out_.physical_input = Eigen::Map<const Eigen::VectorXf>(x.data(), inputs_);
@@ -230,7 +233,7 @@ class IntegerSearch {
 
   // Halves the box along the input whose width weighs most in the live constraint's bound
   // (|coefficient| x width); the search goes on first into the half where that bound dips lower.
-  void split(IntBox box, const Eigen::RowVectorXd& row, std::vector<IntBox>& pending) const {
+  void split(IntBox box, const Eigen::RowVectorXd& row, std::vector<IntBox>& parts) const {
     std::size_t widest = 0;
     double best = -1.0;
     for (std::size_t i = 0; i < inputs_; ++i) {
@@ -249,8 +252,8 @@ class IntegerSearch {
     if (row(static_cast<Eigen::Index>(widest)) < 0.0) {
       std::swap(box, upper);
     }
-    pending.push_back(std::move(upper));
-    pending.push_back(std::move(box));
+    parts.push_back(std::move(upper));
+    parts.push_back(std::move(box));
   }
 
   mlp::Engine& engine_;
@@ -260,7 +263,8 @@ class IntegerSearch {
   const IntegerBounds bounds_;
   const std::size_t inputs_;
   const std::size_t outputs_;
-  std::size_t boxes_ = 0;
+  std::mutex engine_mutex_;  // also guards found_ and out_
+  std::atomic<std::size_t> boxes_{0};
   bool found_ = false;
   IntegerVerifyResult out_;
 };

@@ -18,7 +18,8 @@
 //     through the runtime engine; no such input means the point is unreachable.
 // So every answer is the engine's own: `violated` comes with a physical input that the engine,
 // run on the verified blob, shows unsafe; `holds` means no input of the region is unsafe; and
-// `unknown` only when the time runs out. The search runs on one thread.
+// `unknown` only when the time runs out. The boxes are shared among worker threads
+// (shared_search.h); the engine, one arena, evaluates for one thread at a time.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,11 +1,13 @@
 #include "offline/verify/state_verifier.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <span>
 #include <stdexcept>
@@ -14,6 +16,7 @@
 #include "offline/verify/integer_bounds.h"
 #include "offline/verify/network_bounds.h"
 #include "offline/verify/refutation.h"
+#include "offline/verify/shared_search.h"
 #include "runtime/core/advisory/actions.h"
 
 namespace acas::offline::verify {
@@ -147,13 +150,14 @@ StateProperty to_state_property(const Property& stated) {
 
 StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& options) {
   const auto start = Clock::now();
+  const auto deadline = deadline_after(options.timeout_seconds);
   struct Pending {
     Box box;
     bool centre_tried = false;
   };
-  std::vector<Pending> pending;
+  std::vector<Pending> roots;
   for (auto region = search.regions.rbegin(); region != search.regions.rend(); ++region) {
-    pending.push_back({*region, false});
+    roots.push_back({*region, false});
   }
   struct Candidate {
     State state;
@@ -169,7 +173,12 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
   };
   StateVerifyResult out;
   VerifyResult& r = out.result;
+  std::mutex found_mutex;
   const auto found = [&](const State& s, Eigen::VectorXf y) {
+    std::lock_guard lock(found_mutex);
+    if (r.verdict == Verdict::kViolated) {
+      return;  // another thread's witness stands
+    }
     r.verdict = Verdict::kViolated;
     r.counterexample.resize(kStateCount);
     for (std::size_t i = 0; i < kStateCount; ++i) {
@@ -193,33 +202,27 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
       found(s, y);
     }
   }
-  bool narrow = false;
-  while (!pending.empty() && r.verdict != Verdict::kViolated) {
-    if (options.timeout_seconds > 0.0 &&
-        std::chrono::duration<double>(Clock::now() - start).count() > options.timeout_seconds) {
-      r.reason = "the time limit of " + std::to_string(options.timeout_seconds) + " s ran out";
-      break;
-    }
-    Pending p = std::move(pending.back());
-    pending.pop_back();
-    ++r.boxes;
+  std::atomic<bool> narrow{false};
+  std::atomic<std::size_t> boxes{0};
+  const auto step = [&](Pending p, std::vector<Pending>& parts) {
+    ++boxes;
     const Box features = observation_bounds(p.box, search.advisory);
     const Box network_box = search.bounds.network_box(features);
     const Refutation ref = search.bounds.refute(network_box);
     if (ref.safe) {
-      continue;
+      return false;
     }
     if (!p.centre_tried) {
       const Candidate c = try_centre(p.box);
       if (c.violates) {
         found(c.state, c.outputs);
-        break;
+        return true;
       }
     }
     const Eigen::Index split = split_variable(p.box, network_box, ref.live_row, search);
     if (split < 0) {
       narrow = true;
-      continue;
+      return false;
     }
     Pending lower{p.box, true};
     Pending upper{std::move(p.box), true};
@@ -230,15 +233,27 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
     const Candidate b = a.violates ? a : try_centre(upper.box);
     if (b.violates) {
       found(b.state, b.outputs);
-      break;
+      return true;
     }
     // Depth first into the half whose centre comes nearer the unsafe set: where the quantized
     // observation's corners are unreachable, bisection alone would descend to the float
     // resolution near every quantization step before it meets a counterexample.
     const bool lower_first = a.excess <= b.excess;
-    pending.push_back(std::move(lower_first ? upper : lower));
-    pending.push_back(std::move(lower_first ? lower : upper));
+    parts.push_back(std::move(lower_first ? upper : lower));
+    parts.push_back(std::move(lower_first ? lower : upper));
+    return false;
+  };
+  if (r.verdict != Verdict::kViolated) {
+    // The search's own threads share the cores; Eigen's products stay on each of them.
+    const int eigen_threads = Eigen::nbThreads();
+    Eigen::setNbThreads(1);
+    const bool timed_out = search_shared(std::move(roots), options.threads, deadline, step);
+    Eigen::setNbThreads(eigen_threads);
+    if (timed_out && r.verdict != Verdict::kViolated) {
+      r.reason = "the time limit of " + std::to_string(options.timeout_seconds) + " s ran out";
+    }
   }
+  r.boxes = boxes.load();
   r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (r.verdict != Verdict::kViolated && r.reason.empty()) {
     if (narrow) {
@@ -303,6 +318,7 @@ StateVerifyResult verify_state_integer(const mlp::ModelView& view, mlp::Engine& 
   }
   // The engine's outputs are the reported ones: the property's units are the engine's own.
   const auto bounds = std::make_shared<const IntegerBounds>(view, property.unsafe, IntegerUnits{});
+  std::mutex engine_mutex;  // one engine (one arena) for every thread
   const StateBounds state_bounds{
       [bounds](const Box& features) {
         // Monotone in each feature: the feature box's ends quantize to the ends of its
@@ -340,6 +356,7 @@ StateVerifyResult verify_state_integer(const mlp::ModelView& view, mlp::Engine& 
                      [&](const State& s, Eigen::VectorXf& y) {
                        const auto o = observe(s, property.advisory);
                        y.resize(static_cast<Eigen::Index>(outputs));
+                       const std::lock_guard lock(engine_mutex);
                        const mlp::EngineStatus status =
                            engine.infer(o, 1, std::span<float>(y.data(), outputs));
                        if (status != mlp::EngineStatus::kOk) {
@@ -349,12 +366,7 @@ StateVerifyResult verify_state_integer(const mlp::ModelView& view, mlp::Engine& 
                        return unsafe_term(stated, y.cast<double>()) >= 0;
                      },
                      samples};
-  // The bounds' small products are quicker on the calling thread than shared out by Eigen.
-  const int eigen_threads = Eigen::nbThreads();
-  Eigen::setNbThreads(1);
-  StateVerifyResult result = search_states(search, options);
-  Eigen::setNbThreads(eigen_threads);
-  return result;
+  return search_states(search, options);
 }
 
 }  // namespace acas::offline::verify

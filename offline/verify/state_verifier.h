@@ -9,7 +9,8 @@
 // bounded over it (refutation.h), or for a blob's integer network the engine's quantization of it
 // bounded by IntegerBounds (integer_bounds.h); a box not shown safe has its centre state run
 // through the real builder and the network's evaluator, and is otherwise bisected, which
-// tightens the features' over-approximation too. One thread.
+// tightens the features' over-approximation too. The boxes are shared among worker threads
+// (shared_search.h).
 #pragma once
 
 #include <Eigen/Core>

@@ -13,7 +13,7 @@ const char* to_string(Verdict v);
 
 struct VerifyOptions {
   double timeout_seconds = 0.0;  // 0: no limit
-  unsigned threads = 0;          // 0: one per core (the integer verifier runs on one)
+  unsigned threads = 0;          // 0: one per core
 };
 
 struct VerifyResult {

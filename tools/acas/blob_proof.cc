@@ -90,17 +90,18 @@ const char* to_string(PropertyUnits units) {
 
 offline::verify::IntegerVerifyResult prove(BlobUnderProof& blob,
                                            const offline::verify::Property& property, bool physical,
-                                           double timeout_seconds) {
+                                           double timeout_seconds, unsigned threads) {
   const offline::verify::IntegerUnits units = units_of(blob, property, physical);
   return offline::verify::verify_integer(blob.view, blob.armed.loader->engine(), property, units,
-                                         {timeout_seconds, 1});
+                                         {timeout_seconds, threads});
 }
 
 offline::verify::StateVerifyResult prove_state(BlobUnderProof& blob,
                                                const offline::verify::StateProperty& property,
-                                               double timeout_seconds, std::size_t samples) {
+                                               double timeout_seconds, std::size_t samples,
+                                               unsigned threads) {
   return offline::verify::verify_state_integer(blob.view, blob.armed.loader->engine(), property,
-                                               {timeout_seconds, 1}, samples);
+                                               {timeout_seconds, threads}, samples);
 }
 
 namespace {
@@ -115,13 +116,13 @@ GateOutcome decide(BlobUnderProof& blob, const PropertyFile& file, double timeou
   if (file.units == PropertyUnits::kState) {
     const offline::verify::StateVerifyResult r = prove_state(
         blob, offline::verify::to_state_property(offline::verify::read_vnnlib(file.path)),
-        timeout_seconds, kStateSamples);
+        timeout_seconds, kStateSamples, 0);
     return {r.result, "the engine's witness, a state: " +
                           vector_text("s", r.result.counterexample.cast<double>())};
   }
   const offline::verify::IntegerVerifyResult r =
       prove(blob, offline::verify::read_vnnlib(file.path), file.units == PropertyUnits::kPhysical,
-            timeout_seconds);
+            timeout_seconds, 0);
   return {r.result,
           "the engine's witness, physical: " + vector_text("x", r.physical_input.cast<double>())};
 }

@@ -43,22 +43,25 @@ struct PropertyFile {
 // default): a search for counterexamples, no part of a proof.
 inline constexpr std::size_t kStateSamples = 10000;
 
-// The property decided on the blob's integer network, on one thread; `physical` as in
-// PropertyFile. Throws std::invalid_argument for network units on a blob whose manifest records
-// none.
+// The property decided on the blob's integer network on `threads` worker threads (0: one per
+// core); `physical`: physical inputs and the engine's outputs, else network units. Throws
+// std::invalid_argument for network units on a blob whose manifest records none.
 offline::verify::IntegerVerifyResult prove(BlobUnderProof& blob,
                                            const offline::verify::Property& property, bool physical,
-                                           double timeout_seconds);
+                                           double timeout_seconds, unsigned threads);
 
-// The state property decided on the blob's integer network, after `samples` random states.
+// The state property decided on the blob's integer network, after `samples` random states, on
+// `threads` worker threads (0: one per core).
 offline::verify::StateVerifyResult prove_state(BlobUnderProof& blob,
                                                const offline::verify::StateProperty& property,
-                                               double timeout_seconds, std::size_t samples);
+                                               double timeout_seconds, std::size_t samples,
+                                               unsigned threads);
 
 // "X_0 = 0.1, X_1 = -0.2, ...": a witness vector as `acas verify` and the gates print it.
 std::string vector_text(const char* symbol, const Eigen::VectorXd& v);
 
-// Every property decided on the blob, each with `timeout_seconds`, printed as a table. A violated
+// Every property decided on the blob, each with `timeout_seconds` on one worker thread per core,
+// printed as a table. A violated
 // property ends the export: std::runtime_error naming it and `output`, which is left untouched,
 // after the engine's witness (an input, or a state) is printed. Returns the manifest's record, one
 // entry per property: the file and its SHA-256, the units, the result, the time, the boxes, the

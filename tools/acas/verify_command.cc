@@ -148,7 +148,8 @@ void verify_blob(const VerifyArgs& a) {
                  a.physical
                      ? "physical inputs, the engine's outputs"
                      : "normalised inputs, raw outputs, through the manifest's network_units");
-  const offline::verify::IntegerVerifyResult r = prove(blob, property, a.physical, a.timeout);
+  const offline::verify::IntegerVerifyResult r =
+      prove(blob, property, a.physical, a.timeout, a.threads);
   nlohmann::json report = {{"network", "blob"}, {"precision", offline::to_string(view.precision)}};
   if (r.result.verdict == offline::verify::Verdict::kViolated) {
     const Eigen::VectorXd x = r.result.counterexample.cast<double>();
@@ -202,7 +203,8 @@ void verify_blob_states(const VerifyArgs& a) {
             << offline::to_string(view.precision) << ", armed on kernel "
             << mlp::to_string(kernel.id) << "\n";
   print_state_property(a, property);
-  const offline::verify::StateVerifyResult r = prove_state(blob, property, a.timeout, a.samples);
+  const offline::verify::StateVerifyResult r =
+      prove_state(blob, property, a.timeout, a.samples, a.threads);
   nlohmann::json report = {
       {"network", "blob"}, {"precision", offline::to_string(view.precision)}, {"over", "state"}};
   if (r.result.verdict == offline::verify::Verdict::kViolated) {

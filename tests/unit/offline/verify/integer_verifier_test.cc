@@ -69,7 +69,8 @@ double brute_force_maximum(Armed& a, int z0_lo, int z0_hi, int z1_lo, int z1_hi)
 // the threshold at the maximum, `>=` is violated (at a point the engine confirms) and `>` holds.
 // Exact, not approximate: the integer network is decided as the engine computes it.
 // `holds_boxes`: the boxes the `holds` took.
-void cross_check(Armed& a, int steps0, int steps1, std::size_t* holds_boxes = nullptr) {
+void cross_check(Armed& a, int steps0, int steps1, std::size_t* holds_boxes = nullptr,
+                 unsigned threads = 0) {
   const double s = a.view.input.scale;
   // The box [k - 0.4, k + steps + 0.4] steps: its quantized points are k .. k + steps.
   const int k0 = -steps0 / 3;
@@ -81,7 +82,8 @@ void cross_check(Armed& a, int steps0, int steps1, std::size_t* holds_boxes = nu
   const double top = brute_force_maximum(a, k0, k0 + steps0, k1, k1 + steps1);
   const IntegerUnits units;  // the engine's own units (the networks' mean is 0, range 1)
   const Property reachable = difference_property(lo0, hi0, lo1, hi1, top, false);
-  const IntegerVerifyResult violated = verify_integer(a.view, a.engine, reachable, units, {});
+  const IntegerVerifyResult violated =
+      verify_integer(a.view, a.engine, reachable, units, {0.0, threads});
   ASSERT_EQ(violated.result.verdict, Verdict::kViolated);
   std::vector<float> q(2);
   const std::vector<float> x(violated.physical_input.data(), violated.physical_input.data() + 2);
@@ -89,7 +91,7 @@ void cross_check(Armed& a, int steps0, int steps1, std::size_t* holds_boxes = nu
   EXPECT_EQ(static_cast<double>(q[0]) - static_cast<double>(q[1]), top);
   EXPECT_TRUE(in_region(reachable, violated.result.counterexample.cast<double>()));
   const Property beyond = difference_property(lo0, hi0, lo1, hi1, top, true);
-  const IntegerVerifyResult holds = verify_integer(a.view, a.engine, beyond, units, {});
+  const IntegerVerifyResult holds = verify_integer(a.view, a.engine, beyond, units, {0.0, threads});
   EXPECT_EQ(holds.result.verdict, Verdict::kHolds) << holds.result.reason;
   if (holds_boxes != nullptr) {
     *holds_boxes = holds.result.boxes;
@@ -129,6 +131,17 @@ TEST(IntegerVerifier, BackSubstitutionDecidesWideBoxesInFewBoxes) {
     std::size_t boxes = 0;
     cross_check(a, 599, 599, &boxes);
     EXPECT_LE(boxes, 2000U) << "seed " << seed;
+  }
+}
+
+// The boxes are shared among worker threads: on one, three or four the answers are the brute
+// force's, and every witness is the engine's maximum.
+TEST(IntegerVerifier, TheAnswerDoesNotDependOnTheThreadCount) {
+  for (unsigned threads : {1U, 3U, 4U}) {
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      Armed a(harness::random_network16({2, 32, 32, 32, 2}, seed));
+      cross_check(a, 399, 399, nullptr, threads);
+    }
   }
 }
 

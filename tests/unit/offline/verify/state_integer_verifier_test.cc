@@ -67,9 +67,9 @@ bool inside(const Box& b, const Eigen::VectorXf& s) {
 }
 
 // Sampled states' maximum m of y0 - y1; thresholds from below m (never holds) to above it, each
-// given 2 s: where decided, a `holds` lies above every sample and a `violated` comes with a state
-// in the region that the builder and the engine confirm, and no `violated` lies above a `holds`.
-// Counts the thresholds decided each way.
+// given 2 s on one thread and on three: where decided, a `holds` lies above every sample and a
+// `violated` comes with a state in the region that the builder and the engine confirm, and no
+// `violated` lies above a `holds`. Counts the thresholds decided each way.
 struct Decided {
   int holds = 0;
   int violated = 0;
@@ -96,6 +96,19 @@ void cross_check(ObservationBlob& blob, Decided& decided) {
     const double threshold = top + k * step;
     const StateProperty p = head_on(threshold);
     const StateVerifyResult r = verify_state_integer(blob.view, blob.engine, p, {2.0, 1});
+    // Shared among three threads, the same answer where both decide; a witness of its own.
+    const StateVerifyResult shared = verify_state_integer(blob.view, blob.engine, p, {2.0, 3});
+    if (shared.result.verdict != Verdict::kUnknown && r.result.verdict != Verdict::kUnknown) {
+      EXPECT_EQ(shared.result.verdict, r.result.verdict) << "at " << threshold;
+    }
+    if (shared.result.verdict == Verdict::kViolated) {
+      State s{};
+      for (std::size_t i = 0; i < kStateCount; ++i) {
+        s[i] = shared.result.counterexample(static_cast<Eigen::Index>(i));
+      }
+      EXPECT_TRUE(inside(box, shared.result.counterexample));
+      EXPECT_GE(blob.difference(s, p.advisory), threshold);
+    }
     if (r.result.verdict == Verdict::kHolds) {
       EXPECT_GT(threshold, top) << "a sampled state contradicts holds";
       held = true;
