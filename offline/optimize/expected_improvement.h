@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
+#include <span>
 
 #include "offline/optimize/box_minimizer.h"
 #include "offline/optimize/gaussian_process.h"
@@ -28,6 +30,27 @@ ExpectedImprovement expected_improvement(double mean, double sd, double best, do
 double expected_improvement_at(const GaussianProcess& gp, const Eigen::VectorXd& x, double best,
                                double xi, Eigen::VectorXd* gradient);
 
+// An inequality constraint c(x) <= limit on an outcome measured beside the objective, with its own
+// surrogate of c (Gardner et al. 2014, "Bayesian optimization with inequality constraints";
+// Gelbart, Snoek, Adams 2014). The surrogate must outlive this.
+struct ConstraintSurrogate {
+  const GaussianProcess* gp = nullptr;
+  double limit = 0.0;
+};
+
+// P(c(x) <= limit) = Phi((limit - mean) / sd) under the constraint's surrogate (at sd = 0: 1 or
+// 0); its gradient with respect to x when non-null.
+double probability_of_feasibility(const ConstraintSurrogate& constraint, const Eigen::VectorXd& x,
+                                  Eigen::VectorXd* gradient);
+
+// The acquisition a proposal maximizes: EI over `best` times the probability that every
+// constraint holds (constrained EI). Without a feasible incumbent (`best` empty) EI has nothing to
+// improve on, so the probability of feasibility alone leads the search into the feasible region
+// first; that needs at least one constraint (std::invalid_argument). Without constraints it is EI.
+double acquisition_at(const GaussianProcess& gp, std::span<const ConstraintSurrogate> constraints,
+                      std::optional<double> best, double xi, const Eigen::VectorXd& x,
+                      Eigen::VectorXd* gradient);
+
 struct EiMaximizerOptions {
   double xi = 0.0;             // improvement margin; 0 is plain EI
   int candidates = 1000;       // space-filling (LHS) points where EI is evaluated first
@@ -45,8 +68,15 @@ struct EiMaximum {
   double value = 0.0;
 };
 
-// Multistart maximization of EI within the space: candidates from CounterRng(seed, 0) and (seed,
-// 1), the best `starts` of them refined in the unit cube by the projected quasi-Newton method.
+// Multistart maximization of acquisition_at within the space: candidates from CounterRng(seed, 0)
+// (space-filling) and (seed, 1) (around the data point `incumbent`, a row of gp.x()), the best
+// `starts` of them refined in the unit cube by the projected quasi-Newton method.
+EiMaximum maximize_acquisition(const GaussianProcess& gp,
+                               std::span<const ConstraintSurrogate> constraints,
+                               std::optional<double> best, Eigen::Index incumbent,
+                               const EiMaximizerOptions& options, std::uint64_t seed);
+
+// maximize_acquisition of plain EI, around the data point with the smallest value.
 EiMaximum maximize_expected_improvement(const GaussianProcess& gp, double best,
                                         const EiMaximizerOptions& options, std::uint64_t seed);
 

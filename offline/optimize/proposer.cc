@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <span>
 #include <stdexcept>
 
 #include "offline/common/counter_rng.h"
@@ -61,17 +63,101 @@ double constant_lie(PendingStrategy strategy, const Eigen::VectorXd& y) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-void append(Eigen::MatrixXd& x, Eigen::VectorXd& y, const Eigen::VectorXd& point, double value) {
-  x.conservativeResize(x.rows() + 1, Eigen::NoChange);
-  x.row(x.rows() - 1) = point.transpose();
-  y.conservativeResize(y.size() + 1);
-  y[y.size() - 1] = value;
-}
-
 // The fantasized value at a point: the constant lie, or the current surrogate's mean there.
 double lie_at(PendingStrategy strategy, double constant, const GaussianProcess& gp,
               const Eigen::VectorXd& point) {
   return strategy == PendingStrategy::kKrigingBeliever ? gp.predict(point).mean : constant;
+}
+
+// The seed's streams the constraints' fits draw from: beyond those of any batch's points.
+constexpr std::uint64_t kConstraintStream = std::uint64_t{1} << 32;
+
+// What a proposal is conditioned on: the completed points, then the believed ones, with the
+// objective's values and each constraint's, and the surrogates conditioned on them with the
+// hyperparameters fitted on the completed trials.
+struct Conditioned {
+  GaussianProcess objective;
+  std::vector<GaussianProcess> constraints;
+  Eigen::MatrixXd x;
+  Eigen::VectorXd y;
+  std::vector<Eigen::VectorXd> values;  // per constraint, one per row of x
+
+  std::vector<ConstraintSurrogate> limits(const std::vector<OutcomeConstraint>& spec) const {
+    std::vector<ConstraintSurrogate> out;
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      out.push_back({&constraints[k], spec[k].limit});
+    }
+    return out;
+  }
+};
+
+void push_back(Eigen::VectorXd& v, double value) {
+  v.conservativeResize(v.size() + 1);
+  v[v.size() - 1] = value;
+}
+
+// Conditions every surrogate on `point` as if measured: the objective at `value`, each constraint
+// at its surrogate's mean there.
+void believe(Conditioned& c, const GaussianProcess& fitted,
+             const std::vector<GaussianProcess>& fitted_constraints, const Eigen::VectorXd& point,
+             double value) {
+  c.x.conservativeResize(c.x.rows() + 1, Eigen::NoChange);
+  c.x.row(c.x.rows() - 1) = point.transpose();
+  push_back(c.y, value);
+  c.objective = fitted.conditioned_on(c.x, c.y);
+  for (std::size_t k = 0; k < c.constraints.size(); ++k) {
+    push_back(c.values[k], c.constraints[k].predict(point).mean);
+    c.constraints[k] = fitted_constraints[k].conditioned_on(c.x, c.values[k]);
+  }
+}
+
+double feasibility_at(std::span<const ConstraintSurrogate> limits, const Eigen::VectorXd& point) {
+  double p = 1.0;
+  for (const ConstraintSurrogate& c : limits) {
+    p *= probability_of_feasibility(c, point, nullptr);
+  }
+  return p;
+}
+
+struct Incumbent {
+  std::optional<double> best;  // the smallest value of a point whose constraints all hold
+  Eigen::Index row = 0;        // that point, or (none holds) the one most likely feasible
+};
+
+Incumbent incumbent(const Conditioned& c, const std::vector<OutcomeConstraint>& spec,
+                    std::span<const ConstraintSurrogate> limits) {
+  Incumbent in;
+  for (Eigen::Index i = 0; i < c.x.rows(); ++i) {
+    bool feasible = true;
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      feasible = feasible && c.values[k][i] <= spec[k].limit;
+    }
+    if (feasible && (!in.best || c.y[i] < *in.best)) {
+      in = {c.y[i], i};
+    }
+  }
+  if (!in.best) {
+    double most = -1.0;
+    for (Eigen::Index i = 0; i < c.x.rows(); ++i) {
+      const double p = feasibility_at(limits, c.x.row(i).transpose());
+      if (p > most) {
+        most = p;
+        in.row = i;
+      }
+    }
+  }
+  return in;
+}
+
+void check_constraints(const std::vector<OutcomeConstraint>& constraints, Eigen::Index completed) {
+  for (const OutcomeConstraint& c : constraints) {
+    if (c.completed.size() != completed || !c.completed.allFinite() || !std::isfinite(c.limit)) {
+      throw std::invalid_argument("propose: constraint " + c.name + " needs a finite limit and " +
+                                  std::to_string(completed) +
+                                  " finite values, one per completed trial (has " +
+                                  std::to_string(c.completed.size()) + ")");
+    }
+  }
 }
 
 }  // namespace
@@ -114,7 +200,8 @@ void validate(const ProposerOptions& options) {
 
 Proposal propose(const SearchSpace& space, const Eigen::MatrixXd& completed_x,
                  const Eigen::VectorXd& completed_y, const Eigen::MatrixXd& pending_x,
-                 Eigen::Index count, const ProposerOptions& options, std::uint64_t seed) {
+                 Eigen::Index count, const ProposerOptions& options, std::uint64_t seed,
+                 const std::vector<OutcomeConstraint>& constraints) {
   validate(space);
   validate(options);
   if (completed_x.rows() < 2 || completed_y.size() != completed_x.rows()) {
@@ -133,26 +220,36 @@ Proposal propose(const SearchSpace& space, const Eigen::MatrixXd& completed_x,
   }
   check_points(space, completed_x, "completed");
   check_points(space, pending_x, "pending");
+  check_constraints(constraints, completed_x.rows());
 
   const GaussianProcess fitted = fit_gaussian_process(space, completed_x, completed_y, options.fit,
                                                       CounterRng(seed, 0).next());
+  std::vector<GaussianProcess> fitted_constraints;
+  std::vector<Eigen::VectorXd> values;
+  for (std::size_t k = 0; k < constraints.size(); ++k) {
+    fitted_constraints.push_back(
+        fit_gaussian_process(space, completed_x, constraints[k].completed, options.fit,
+                             CounterRng(seed, kConstraintStream + k).next()));
+    values.push_back(constraints[k].completed);
+  }
   const double constant = constant_lie(options.pending, completed_y);
-  Eigen::MatrixXd x = completed_x;
-  Eigen::VectorXd y = completed_y;
-  GaussianProcess gp = fitted;
+  Conditioned c{fitted, fitted_constraints, completed_x, completed_y, values};
   for (Eigen::Index i = 0; i < pending_x.rows(); ++i) {
     const Eigen::VectorXd point = pending_x.row(i).transpose();
-    append(x, y, point, lie_at(options.pending, constant, gp, point));
-    gp = fitted.conditioned_on(x, y);
+    believe(c, fitted, fitted_constraints, point,
+            lie_at(options.pending, constant, c.objective, point));
   }
 
   Proposal proposal{Eigen::MatrixXd(count, space.dimension()), Eigen::VectorXd::Zero(count),
-                    fitted.hyperparameters(), fitted.scaling()};
+                    Eigen::VectorXd::Ones(count), fitted.hyperparameters(), fitted.scaling()};
   for (Eigen::Index j = 0; j < count; ++j) {
     CounterRng rng(seed, static_cast<std::uint64_t>(j) + 1);
-    const EiMaximum m = maximize_expected_improvement(gp, y.minCoeff(), options.ei, rng.next());
+    const std::vector<ConstraintSurrogate> limits = c.limits(constraints);
+    const Incumbent in = incumbent(c, constraints, limits);
+    const EiMaximum m =
+        maximize_acquisition(c.objective, limits, in.best, in.row, options.ei, rng.next());
     Eigen::VectorXd point = m.x;
-    const Eigen::MatrixXd unit_known = to_unit(space, x);
+    const Eigen::MatrixXd unit_known = to_unit(space, c.x);
     const Eigen::VectorXd unit_point = to_unit(space, point.transpose()).transpose();
     if (distance_to_nearest(unit_known, unit_point) < options.min_distance) {
       const Eigen::VectorXd far =
@@ -162,9 +259,10 @@ Proposal propose(const SearchSpace& space, const Eigen::MatrixXd& completed_x,
       proposal.expected_improvement[j] = m.value;
     }
     proposal.points.row(j) = point.transpose();
+    proposal.feasibility[j] = feasibility_at(limits, point);
     if (j + 1 < count) {
-      append(x, y, point, lie_at(options.pending, constant, gp, point));
-      gp = fitted.conditioned_on(x, y);
+      believe(c, fitted, fitted_constraints, point,
+              lie_at(options.pending, constant, c.objective, point));
     }
   }
   return proposal;

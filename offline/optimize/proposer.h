@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "offline/optimize/expected_improvement.h"
 #include "offline/optimize/gaussian_process.h"
@@ -54,10 +55,21 @@ struct ProposerOptions {
 
 void validate(const ProposerOptions& options);
 
+// An inequality constraint c(x) <= limit on an outcome each trial measures beside its objective
+// (a study: a certification gate), observed at every completed point.
+struct OutcomeConstraint {
+  std::string name;
+  Eigen::VectorXd completed;  // c at each row of completed_x
+  double limit = 0.0;
+};
+
 struct Proposal {
   Eigen::MatrixXd points;  // count rows, in the space's units
-  // EI of each point under the surrogate it was chosen with (0 for a space-filling fallback).
+  // The acquisition of each point under the surrogates it was chosen with: EI, times the
+  // probability of feasibility with constraints (0 for a space-filling fallback).
   Eigen::VectorXd expected_improvement;
+  // The probability that every constraint holds at each point (1 without constraints).
+  Eigen::VectorXd feasibility;
   // The surrogate fitted on the completed trials (for reports: slices of its mean and variance).
   GpHyperparameters hyperparameters;
   OutputScaling scaling;
@@ -66,9 +78,18 @@ struct Proposal {
 // Needs at least 2 completed trials (run the initial design first); failed trials, which have no
 // objective value, are left out by the caller. Every point must lie in the space. Deterministic
 // for a given seed: pass a different one per call, e.g. CounterRng(study_seed, trials).next().
+//
+// With constraints, each gets its own surrogate (hyperparameters fitted on the completed trials,
+// restarts from stream 2^32 + k of the seed), pending and already chosen points get its mean
+// there as their believed value whatever the objective's strategy (a lie has no meaning for an
+// outcome that is not minimized), and the acquisition is constrained EI over the best point
+// whose constraint values all hold (acquisition_at): the search stays out of regions where a
+// constraint is likely violated even where the objective looks good.
+//
 // Throws std::invalid_argument naming the bad input; std::runtime_error as fit_gaussian_process.
 Proposal propose(const SearchSpace& space, const Eigen::MatrixXd& completed_x,
                  const Eigen::VectorXd& completed_y, const Eigen::MatrixXd& pending_x,
-                 Eigen::Index count, const ProposerOptions& options, std::uint64_t seed);
+                 Eigen::Index count, const ProposerOptions& options, std::uint64_t seed,
+                 const std::vector<OutcomeConstraint>& constraints = {});
 
 }  // namespace acas::offline::optimize

@@ -141,6 +141,12 @@ void apply_gate_override(ExportGates& gates, const std::string& assignment) {
   throw std::invalid_argument(where + "no gate '" + name + "'; gates: " + gate_names());
 }
 
+ExportGates evaluation_gates(ExportGates gates) {
+  gates.min_action_agreement.reset();
+  gates.require_stable = false;
+  return gates;
+}
+
 std::vector<GateResult> check_gates(const ExportGates& gates, const GateMeasurements& measured) {
   std::vector<GateResult> results;
   for (const LimitGate& gate : kLimitGates) {

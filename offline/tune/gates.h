@@ -53,6 +53,10 @@ struct GateResult {
   bool passed = false;
 };
 
+// The gates on the closed-loop evaluation alone (max_p_nmac, max_risk_ratio, max_p_alert,
+// max_p_reversal): those a run's metrics can be checked against.
+ExportGates evaluation_gates(ExportGates gates);
+
 // One result per gate that is set, in a fixed order. Throws std::invalid_argument for a gate
 // whose measurement is missing (a P(NMAC) limit without an evaluation).
 std::vector<GateResult> check_gates(const ExportGates& gates, const GateMeasurements& measured);

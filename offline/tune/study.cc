@@ -1,6 +1,7 @@
 #include "offline/tune/study.h"
 
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <ostream>
 #include <set>
@@ -43,6 +44,39 @@ bool is_optimizer_trial(const TrialRecord& t) {
 
 bool is_terminal(RunStatus s) {
   return s == RunStatus::kDone || s == RunStatus::kFailed;
+}
+
+// Gate measurements below this share of their limit are taken at it: so far inside the gate their
+// differences say nothing about whether it holds, and a measured 0 has no logarithm.
+constexpr double kConstraintFloor = 1e-3;
+
+// The evaluation gates as the proposer's constraints, from each done trial's counted seed, on a
+// log scale: the measurements span decades (P(Reversal) from 1e-5 to 0.5 across one study), and
+// the logarithm is the smoother function for a Gaussian process to model.
+std::vector<optimize::OutcomeConstraint> constraints_from_gates(
+    const StudyStore& store, const ExportGates& gates,
+    const std::vector<const TrialRecord*>& done) {
+  std::vector<optimize::OutcomeConstraint> constraints;
+  for (std::size_t i = 0; i < done.size(); ++i) {
+    std::optional<Metrics> counted;
+    for (const RunRecord& r : store.runs(done[i]->id)) {
+      if (r.seed_index == done[i]->best_seed) {
+        counted = metrics_from_json(r.metrics);
+      }
+    }
+    const std::vector<GateResult> results = check_gates(gates, {counted, 0.0, std::nullopt});
+    for (std::size_t k = 0; k < results.size(); ++k) {
+      const double limit = results[k].limit.get<double>();
+      if (i == 0) {
+        constraints.push_back({results[k].name,
+                               Eigen::VectorXd(static_cast<Eigen::Index>(done.size())),
+                               std::log(limit)});
+      }
+      constraints[k].completed(static_cast<Eigen::Index>(i)) =
+          std::log(std::max(results[k].value.get<double>(), limit * kConstraintFloor));
+    }
+  }
+  return constraints;
 }
 
 class Driver {
@@ -157,17 +191,26 @@ class Driver {
       p.row(static_cast<Eigen::Index>(i)) = pending[i]->parameters.transpose();
     }
     const std::uint64_t seed = CounterRng(config_.seed, trials.size()).next();
-    const optimize::Proposal proposal =
-        optimize::propose(config_.space, x, y, p, 1, config_.proposer, seed);
+    const optimize::Proposal proposal = optimize::propose(
+        config_.space, x, y, p, 1, config_.proposer, seed,
+        config_.gate_constraints
+            ? constraints_from_gates(store_, evaluation_gates(config_.gates), done)
+            : std::vector<optimize::OutcomeConstraint>{});
     const Eigen::VectorXd point = proposal.points.row(0).transpose();
-    const std::int64_t id =
-        store_.add_trial(TrialOrigin::kEi, point, run_seeds(config_),
-                         {{"expected_improvement", proposal.expected_improvement(0)},
-                          {"completed", done.size()},
-                          {"pending", pending.size()},
-                          {"seed", seed}});
+    json record = {{"expected_improvement", proposal.expected_improvement(0)},
+                   {"completed", done.size()},
+                   {"pending", pending.size()},
+                   {"seed", seed}};
+    if (config_.gate_constraints) {
+      record["gate_feasibility"] = proposal.feasibility(0);
+    }
+    const std::int64_t id = store_.add_trial(TrialOrigin::kEi, point, run_seeds(config_), record);
     log_ << "trial " << id << " (ei): proposed " << vector_json(point).dump() << " from "
-         << done.size() << " done, " << pending.size() << " pending" << std::endl;
+         << done.size() << " done, " << pending.size() << " pending";
+    if (config_.gate_constraints) {
+      log_ << std::setprecision(3) << ", P(gates hold) " << proposal.feasibility(0);
+    }
+    log_ << std::endl;
     return id;
   }
 

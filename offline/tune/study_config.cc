@@ -99,6 +99,7 @@ StudyConfig study_config_from_json(const json& document, const std::string& sour
   read_if_present(proposer, "ei_candidates", c.proposer.ei.candidates);
   read_if_present(proposer, "ei_starts", c.proposer.ei.starts);
   read_if_present(proposer, "xi", c.proposer.ei.xi);
+  c.gate_constraints = proposer.value("constraints", "none") == "gates";
 
   const json& executor = section(document, "executor");
   if (executor.contains("kind")) {
@@ -154,6 +155,16 @@ StudyConfig study_config_from_json(const json& document, const std::string& sour
   } catch (const std::invalid_argument& error) {
     fail("/proposer", error.what());
   }
+  if (c.gate_constraints) {
+    const json limits = to_json(evaluation_gates(c.gates));
+    for (const auto& [name, limit] : limits.items()) {
+      if (limit.is_number() && !(limit.get<double>() > 0)) {
+        fail("/gates/" + name,
+             "is 0, which proposer.constraints \"gates\" cannot take on its log scale; give a "
+             "limit > 0 or leave the gate out");
+      }
+    }
+  }
   c.training.threads = c.executor.threads_per_task;
   return c;
 }
@@ -180,6 +191,15 @@ json to_json(const StudyConfig& c) {
     evaluation["lookahead_s"] = c.evaluation.lookahead_s;
   }
   const SlurmOptions& s = c.executor.slurm;
+  json proposer = {{"pending", to_string(c.proposer.pending)},
+                   {"restarts", c.proposer.fit.restarts},
+                   {"ei_candidates", c.proposer.ei.candidates},
+                   {"ei_starts", c.proposer.ei.starts},
+                   {"xi", c.proposer.ei.xi}};
+  // Written only when on, so that a study made before the option keeps its config hash.
+  if (c.gate_constraints) {
+    proposer["constraints"] = "gates";
+  }
   return {{"seed", c.seed},
           {"training", offline::to_json(c.training)},
           {"parameters", parameters},
@@ -191,12 +211,7 @@ json to_json(const StudyConfig& c) {
           {"score", {{"targets", c.score.targets}, {"weights", c.score.weights}}},
           {"stability", {{"max_alert_variance", c.max_alert_variance}}},
           {"gates", to_json(c.gates)},
-          {"proposer",
-           {{"pending", to_string(c.proposer.pending)},
-            {"restarts", c.proposer.fit.restarts},
-            {"ei_candidates", c.proposer.ei.candidates},
-            {"ei_starts", c.proposer.ei.starts},
-            {"xi", c.proposer.ei.xi}}},
+          {"proposer", proposer},
           {"executor",
            {{"kind", to_string(c.executor.kind)},
             {"max_attempts", c.executor.max_attempts},

@@ -63,6 +63,10 @@ struct StudyConfig {
   ScoreConfig score;
   double max_alert_variance = 1e-3;
   optimize::ProposerOptions proposer;
+  // `proposer.constraints: "gates"`: the proposer takes the evaluation gates as constraints
+  // (schemas/tune.md, "Proposals"), so expected improvement is not spent where the winner could
+  // not be certified.
+  bool gate_constraints = false;
   ExecutorConfig executor;
   ExportGates gates;  // what `acas export --study` certifies
 };

@@ -29,6 +29,7 @@ struct TuneArgs {
   int seed = 0;
   std::size_t count = 0;
   bool include_ends = false;
+  bool check_only = false;  // run --check: validate the config, create nothing
   std::uint64_t box_seed = 1;
   std::vector<double> targets, weights, half_widths;
   std::size_t top = 10;
@@ -45,12 +46,36 @@ std::string self_path() {
   return self.string();
 }
 
+// What `run --check` found: the study the config describes, before anyone commits hours to it.
+void print_check(const TuneArgs& a, const tune::StudyConfig& c) {
+  const tune::StudyEvaluation& e = c.evaluation;
+  std::cout << a.config << ": valid; " << c.trials << " trials (" << c.initial_design
+            << " initial), " << c.seeds_per_trial << " seeds each, " << c.concurrency
+            << " at a time\nevaluation: "
+            << (e.encounters.empty() ? e.source + ", " + std::to_string(e.count) +
+                                           " encounters, seed " + std::to_string(e.seed)
+                                     : e.encounters)
+            << "; look-ahead "
+            << (e.lookahead_s == 0 ? std::string("none") : std::to_string(e.lookahead_s) + " s")
+            << "\nproposer: expected improvement"
+            << (c.gate_constraints ? " times the probability that the evaluation gates hold" : "")
+            << ", pending points " << offline::optimize::to_string(c.proposer.pending)
+            << "\ngates: " << tune::to_json(c.gates).dump() << "\nnothing created; " << a.study
+            << (std::filesystem::exists(a.study) ? " exists, so `acas tune run` would refuse it"
+                                                 : " does not exist yet")
+            << "\n";
+}
+
 void run_new(const TuneArgs& a) {
   const nlohmann::json document = offline::load_json_config(a.config, tune::study_config_schema());
   const tune::StudyConfig config = tune::study_config_from_json(
       document, a.config, std::filesystem::path(a.config).parent_path());
   // Refuse an executor that cannot run here (no sbatch) before the study file exists.
   tune::make_executor(config.executor, self_path(), a.study);
+  if (a.check_only) {
+    print_check(a, config);
+    return;
+  }
   tune::StudyStore store = tune::create_study(a.study, config);
   write_provenance_file(tune::study_directory(a.study), {{"config", file_reference(a.config)}});
   std::cout << "acas tune: created " << a.study << " (" << config.initial_design
@@ -169,6 +194,8 @@ void add_tune_commands(CLI::App& app) {
   run->add_option("--config", a->config, "Study config (schemas/tune.schema.json)")
       ->required()
       ->check(CLI::ExistingFile);
+  run->add_flag("--check", a->check_only,
+                "Validate the config and print the study it describes; create and run nothing");
   run->callback([a] { run_new(*a); });
 
   study_option(tune_cmd->add_subcommand("resume", "Continue a study (after a kill, or new trials)"),

@@ -25,14 +25,6 @@ struct Data {
   Eigen::VectorXd y = bowl(x);
 };
 
-ProposerOptions quick() {
-  ProposerOptions o;
-  o.fit.restarts = 2;
-  o.ei.candidates = 300;
-  o.ei.local_candidates = 50;
-  return o;
-}
-
 TEST(Proposer, EveryStrategySpreadsABatch) {
   const Data d;
   for (PendingStrategy s : {PendingStrategy::kConstantLiarMin, PendingStrategy::kConstantLiarMean,

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "offline/common/counter_rng.h"
+#include "offline/optimize/proposer.h"
 #include "offline/optimize/search_space.h"
 
 namespace acas::offline::optimize {
@@ -28,6 +29,15 @@ inline SearchSpace cost_box() {
   return {{"alert", "reversal", "cease_alert"},
           Eigen::VectorXd::Constant(3, -1.0),
           Eigen::VectorXd::Zero(3)};
+}
+
+// Proposer options that keep a proposal to milliseconds: fewer restarts and EI candidates.
+inline ProposerOptions quick() {
+  ProposerOptions o;
+  o.fit.restarts = 2;
+  o.ei.candidates = 300;
+  o.ei.local_candidates = 50;
+  return o;
 }
 
 // A standard normal draw (Box-Muller).

@@ -159,6 +159,29 @@ TEST(StudyConfigTest, TheLookAheadIsWrittenOnlyWhenSet) {
   }
 }
 
+// The gate-aware proposer is off unless asked for, and then written, so a study made before it
+// keeps its hash; a gate at 0 has no logarithm to constrain on.
+TEST(StudyConfigTest, GateConstraintsAreAskedFor) {
+  const StudyConfig off = study_config_from_json({{"training", json::object()}}, "t.json", ".");
+  EXPECT_FALSE(off.gate_constraints);
+  EXPECT_FALSE(to_json(off).at("proposer").contains("constraints"));
+  const json on_document = {{"training", json::object()}, {"proposer", {{"constraints", "gates"}}}};
+  const StudyConfig on = study_config_from_json(on_document, "t.json", ".");
+  EXPECT_TRUE(on.gate_constraints);
+  EXPECT_TRUE(study_config_from_json(to_json(on), "stored", ".").gate_constraints);
+  EXPECT_FALSE(
+      study_config_from_json(
+          {{"training", json::object()}, {"proposer", {{"constraints", "none"}}}}, "t.json", ".")
+          .gate_constraints);
+  json zero = on_document;
+  zero["gates"] = {{"max_p_reversal", 0}};
+  EXPECT_NE(error_of(zero).find("/gates/max_p_reversal: is 0"), std::string::npos)
+      << error_of(zero);
+  EXPECT_NE(error_of({{"training", json::object()}, {"proposer", {{"constraints", "gate"}}}})
+                .find("/proposer/constraints"),
+            std::string::npos);
+}
+
 TEST(StudyConfigTest, BadConfigsAreOneClearMessage) {
   EXPECT_NE(error_of({{"training", json::object()},
                       {"parameters", {{{"name", "alert"}, {"lower", -1.5}}}}})

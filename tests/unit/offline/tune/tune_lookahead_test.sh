@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# A study with `evaluation.lookahead_s` (schemas/tune.md): its two tiny runs (a 2 x 16 network, 200
-# encounters) fly their blobs with the horizon; `acas export --study` seals the blob with it, its
-# header says so, and the metrics it certified are the study's and those `acas eval` of the blob
-# gives; another --lookahead with --study is one line and writes nothing.
+# A study with `evaluation.lookahead_s` and the gate-aware proposer (schemas/tune.md), as
+# configs/tune-campaign-lookahead.json runs: its three tiny runs (a 2 x 16 network, 200 encounters)
+# fly their blobs with the horizon, the third trial is proposed under the gates as constraints;
+# `acas export --study` seals the blob with the horizon, its header says so, and the metrics it
+# certified are the study's and those `acas eval` of the blob gives; another --lookahead with
+# --study is one line and writes nothing.
 # Usage: tune_lookahead_test.sh ACAS_BINARY
 set -euo pipefail
 acas=$1
@@ -14,9 +16,10 @@ cp "$(dirname "$0")/../../../data/tune/train-tiny.json" "${work}/train.json"
 cat > "${work}/tune.json" <<'JSON'
 {
   "seed": 5, "training": "train.json",
-  "initial_design": 2, "trials": 2, "concurrency": 2, "seeds_per_trial": 1,
+  "initial_design": 2, "trials": 3, "concurrency": 2, "seeds_per_trial": 1,
   "evaluation": {"generate": {"count": 200, "nominal_nmac_fraction": 0.5, "seed": 7},
                  "calibration_encounters": 40, "lookahead_s": 5},
+  "proposer": {"constraints": "gates", "restarts": 2, "ei_candidates": 200},
   "gates": {"max_p_nmac": 1, "max_risk_ratio": 1000, "max_p_alert": 1, "min_action_agreement": 0.5, "require_stable": false},
   "executor": {"kind": "local", "threads_per_task": 1, "local": {"processes": 2}}
 }
@@ -26,6 +29,8 @@ study="${work}/s.db"
 "${acas}" tune run --config "${work}/tune.json" --study "${study}" > "${work}/run.log" 2>&1 ||
   { cat "${work}/run.log" >&2; fail "the study failed"; }
 grep -q '"lookahead_s": 5' "${study}".runs/trial-0001/seed-0/task.json || fail "the task does not fly 5 s"
+grep -q '^trial 3 (ei): proposed .*, P(gates hold) ' "${work}/run.log" ||
+  { cat "${work}/run.log" >&2; fail "trial 3 was not proposed under the gates"; }
 
 "${acas}" export --study "${study}" --trial 1 --key "${work}/signer.key" -o "${work}/t1.blob" \
   > "${work}/export.log" 2>&1 || { cat "${work}/export.log" >&2; fail "export of trial 1 failed"; }
