@@ -182,6 +182,30 @@ TEST(StudyConfigTest, GateConstraintsAreAskedFor) {
             std::string::npos);
 }
 
+// The campaign again, with the 5 s look-ahead, the gate-aware proposer and ACAS Xu's bars as its
+// gates; the rest as configs/tune-campaign.json.
+TEST(StudyConfigTest, TheLookAheadCampaignLoads) {
+  const std::filesystem::path dir = ACAS_CONFIGS_DIR;
+  const auto load = [&](const char* name) {
+    return study_config_from_json(load_json_config(dir / name, study_config_schema()), name, dir);
+  };
+  const StudyConfig base = load("tune-campaign.json");
+  const StudyConfig c = load("tune-campaign-lookahead.json");
+  EXPECT_EQ(c.evaluation.lookahead_s, 5);
+  EXPECT_TRUE(c.gate_constraints);
+  EXPECT_EQ(c.gates.max_risk_ratio, 0.09);
+  EXPECT_EQ(c.gates.max_p_alert, 0.1946);
+  EXPECT_EQ(c.gates.max_p_reversal, 0.0029);
+  EXPECT_EQ(c.gates.min_action_agreement, 0.999);
+  EXPECT_FALSE(c.gates.max_p_nmac);
+  EXPECT_TRUE(c.gates.require_stable);
+  json same = to_json(c);
+  same["evaluation"].erase("lookahead_s");
+  same["proposer"].erase("constraints");
+  same["gates"] = to_json(base.gates);
+  EXPECT_EQ(same, to_json(base));
+}
+
 TEST(StudyConfigTest, BadConfigsAreOneClearMessage) {
   EXPECT_NE(error_of({{"training", json::object()},
                       {"parameters", {{{"name", "alert"}, {"lower", -1.5}}}}})
