@@ -15,5 +15,5 @@ add_library(acas_verify STATIC
   integer_bounds.cc
   integer_verifier.cc)
 target_include_directories(acas_verify PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(acas_verify PUBLIC acas_model acas_mlp acas_obs Eigen3::Eigen PRIVATE Threads::Threads)
+target_link_libraries(acas_verify PUBLIC acas_model acas_quantize acas_mlp acas_obs Eigen3::Eigen PRIVATE Threads::Threads)
 acas_project_target(acas_verify)

@@ -301,6 +301,39 @@ StateVerifyResult verify_state(const FloatMlp& model, const StateProperty& prope
   return search_states(search, options);
 }
 
+StateBounds integer_state_bounds(const mlp::ModelView& view,
+                                 const std::vector<Conjunction>& unsafe) {
+  // The engine's outputs are the reported ones: the property's units are the engine's own.
+  const auto bounds = std::make_shared<const IntegerBounds>(view, unsafe, IntegerUnits{});
+  return {[bounds](const Box& features) {
+            // Monotone in each feature: the feature box's ends quantize to the ends of its
+            // quantized box.
+            Box z{Eigen::VectorXd(features.lo.size()), Eigen::VectorXd(features.lo.size())};
+            for (Eigen::Index i = 0; i < features.lo.size(); ++i) {
+              const auto k = static_cast<std::size_t>(i);
+              z.lo(i) = bounds->quantize(k, static_cast<float>(features.lo(i)));
+              z.hi(i) = bounds->quantize(k, static_cast<float>(features.hi(i)));
+            }
+            return z;
+          },
+          [bounds](const Box& z) {
+            IntBox box;
+            for (Eigen::Index i = 0; i < z.lo.size(); ++i) {
+              box.lo.push_back(static_cast<std::int32_t>(z.lo(i)));
+              box.hi.push_back(static_cast<std::int32_t>(z.hi(i)));
+            }
+            Refutation r;
+            if (bounds->refuted_by_intervals(box)) {
+              r.safe = true;
+              return r;
+            }
+            const IntegerOutcome o = bounds->refuted(box);
+            r.safe = o.safe;
+            r.live_row = o.split_row;
+            return r;
+          }};
+}
+
 StateVerifyResult verify_state_integer(const mlp::ModelView& view, mlp::Engine& engine,
                                        const StateProperty& property, const VerifyOptions& options,
                                        std::size_t samples) {
@@ -316,40 +349,10 @@ StateVerifyResult verify_state_integer(const mlp::ModelView& view, mlp::Engine& 
                                 " outputs; the blob's network takes " + std::to_string(inputs) +
                                 " inputs and gives " + std::to_string(outputs));
   }
-  // The engine's outputs are the reported ones: the property's units are the engine's own.
-  const auto bounds = std::make_shared<const IntegerBounds>(view, property.unsafe, IntegerUnits{});
   std::mutex engine_mutex;  // one engine (one arena) for every thread
-  const StateBounds state_bounds{
-      [bounds](const Box& features) {
-        // Monotone in each feature: the feature box's ends quantize to the ends of its
-        // quantized box.
-        Box z{Eigen::VectorXd(features.lo.size()), Eigen::VectorXd(features.lo.size())};
-        for (Eigen::Index i = 0; i < features.lo.size(); ++i) {
-          const auto k = static_cast<std::size_t>(i);
-          z.lo(i) = bounds->quantize(k, static_cast<float>(features.lo(i)));
-          z.hi(i) = bounds->quantize(k, static_cast<float>(features.hi(i)));
-        }
-        return z;
-      },
-      [bounds](const Box& z) {
-        IntBox box;
-        for (Eigen::Index i = 0; i < z.lo.size(); ++i) {
-          box.lo.push_back(static_cast<std::int32_t>(z.lo(i)));
-          box.hi.push_back(static_cast<std::int32_t>(z.hi(i)));
-        }
-        Refutation r;
-        if (bounds->refuted_by_intervals(box)) {
-          r.safe = true;
-          return r;
-        }
-        const IntegerOutcome o = bounds->refuted(box);
-        r.safe = o.safe;
-        r.live_row = o.split_row;
-        return r;
-      }};
   Property stated;
   stated.unsafe = property.unsafe;
-  StateSearch search{state_bounds,
+  StateSearch search{integer_state_bounds(view, property.unsafe),
                      property.regions,
                      property.advisory,
                      property.unsafe,

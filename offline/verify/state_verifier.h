@@ -65,6 +65,11 @@ struct StateBounds {
 // outputs.
 StateBounds float_state_bounds(const FloatMlp& network, const std::vector<Conjunction>& unsafe);
 
+// A blob's integer network's (IntegerBounds over the engine's quantization of the feature box's
+// ends, monotone in each feature), `unsafe` over the engine's outputs; `view` must outlive it.
+StateBounds integer_state_bounds(const mlp::ModelView& view,
+                                 const std::vector<Conjunction>& unsafe);
+
 // The search itself. `violates` decides a candidate state by plain evaluation (the real builder,
 // the network's evaluator) and writes the outputs it shows; only a state it confirms is a
 // counterexample. `unsafe`, over those outputs, says which half of a box to search first.

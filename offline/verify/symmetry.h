@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "offline/model/float_mlp.h"
+#include "offline/quantize/quantized_model.h"
 #include "offline/verify/state_verifier.h"
 
 namespace acas::offline::verify {
@@ -34,7 +35,7 @@ FloatMlp mirrored_pair(const FloatMlp& model);
 // the mirrors of the best at o. Where two advisories tie (a decision boundary) the bounds, which
 // take each constraint alone, cannot refute it: a region that a boundary crosses stays unknown
 // (offline/verify/README.md).
-std::vector<Conjunction> asymmetry(const FloatMlp& model);
+std::vector<Conjunction> asymmetry(mlp::OutputRule rule, Eigen::Index advisories);
 
 // Decides the symmetry over `regions` of states with `advisory` fixed. A counterexample is a
 // state whose advisory (FloatMlp::select of its observation's outputs) mirrored differs from the
@@ -42,5 +43,20 @@ std::vector<Conjunction> asymmetry(const FloatMlp& model);
 StateVerifyResult verify_symmetry(const FloatMlp& model, const std::vector<Box>& regions,
                                   const advisory::AdvisoryState& advisory,
                                   const VerifyOptions& options, std::size_t samples = 0);
+
+// The same pair for a blob's integer network: the first layer twice, the second time with its
+// columns negated and swapped (exact in integers), the later layers block diagonal. The engine's
+// input quantization is symmetric (rounding half away from zero, saturation at +-top), so with a
+// symmetric normalisation the copy reads exactly the mirrored observation's quantized input.
+// Throws std::invalid_argument as the float one does.
+QuantizedModel mirrored_pair(const mlp::ModelView& view);
+
+// The symmetry decided on a blob's integer network as the runtime engine computes it: `view` its
+// tensors, `engine` the same network armed. A counterexample is a state whose advisory
+// (mlp::select_output of the engine's outputs) mirrored differs from the mirrored state's.
+StateVerifyResult verify_symmetry_integer(const mlp::ModelView& view, mlp::Engine& engine,
+                                          const std::vector<Box>& regions,
+                                          const advisory::AdvisoryState& advisory,
+                                          const VerifyOptions& options, std::size_t samples = 0);
 
 }  // namespace acas::offline::verify

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "offline/export/signing_key.h"
+#include "offline/verify/symmetry.h"
 #include "offline/verify/vnnlib.h"
 #include "runtime/core/blob/blob_loader.h"
 #include "tools/acas/cli_support.h"
@@ -102,6 +103,15 @@ offline::verify::StateVerifyResult prove_state(BlobUnderProof& blob,
                                                unsigned threads) {
   return offline::verify::verify_state_integer(blob.view, blob.armed.loader->engine(), property,
                                                {timeout_seconds, threads}, samples);
+}
+
+offline::verify::StateVerifyResult prove_symmetry(BlobUnderProof& blob,
+                                                  const offline::verify::StateProperty& property,
+                                                  double timeout_seconds, std::size_t samples,
+                                                  unsigned threads) {
+  return offline::verify::verify_symmetry_integer(blob.view, blob.armed.loader->engine(),
+                                                  property.regions, property.advisory,
+                                                  {timeout_seconds, threads}, samples);
 }
 
 namespace {

@@ -57,6 +57,13 @@ offline::verify::StateVerifyResult prove_state(BlobUnderProof& blob,
                                                double timeout_seconds, std::size_t samples,
                                                unsigned threads);
 
+// The mirror symmetry (offline/verify/symmetry.h) over the property's regions, decided the same
+// way.
+offline::verify::StateVerifyResult prove_symmetry(BlobUnderProof& blob,
+                                                  const offline::verify::StateProperty& property,
+                                                  double timeout_seconds, std::size_t samples,
+                                                  unsigned threads);
+
 // "X_0 = 0.1, X_1 = -0.2, ...": a witness vector as `acas verify` and the gates print it.
 std::string vector_text(const char* symbol, const Eigen::VectorXd& v);
 

@@ -1,7 +1,9 @@
 #include <Eigen/Core>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -177,45 +179,64 @@ void print_state_property(const VerifyArgs& a, const offline::verify::StatePrope
             << property.advisory.alert_seconds() << " s\n";
 }
 
-// The witness rows of a state property: the state, its observation, the outputs there.
-std::vector<WitnessRow> state_witness(const offline::verify::StateVerifyResult& r) {
-  return {{"counterexample state:       ", "s", "state", to_double(r.result.counterexample)},
-          {"its observation:            ", "x", "observation", to_double(r.observation)},
-          {"reported outputs there:     ", "y", "reported_output", to_double(r.result.outputs)}};
+// The witness rows of a state property: the state, its observation, the outputs there; for the
+// mirror (`select`: the network's advisory of its outputs) the outputs at the mirror too, and the
+// two advisories.
+std::vector<WitnessRow> state_witness(
+    const VerifyArgs& a, const offline::verify::StateVerifyResult& r,
+    const std::function<std::uint8_t(const Eigen::VectorXf&)>& select) {
+  std::vector<WitnessRow> rows{
+      {"counterexample state:       ", "s", "state", to_double(r.result.counterexample)},
+      {"its observation:            ", "x", "observation", to_double(r.observation)},
+      {"reported outputs there:     ", "y", "reported_output", to_double(r.result.outputs)}};
+  if (a.mirror) {
+    const Eigen::VectorXd y = to_double(r.result.outputs);
+    const Eigen::Index k = y.size() / 2;
+    rows.back() = {"outputs there:              ", "y", "reported_output", y.head(k)};
+    rows.push_back({"outputs at the mirror:      ", "y'", "mirrored_output", y.tail(k)});
+    const std::uint8_t action = select(r.result.outputs.head(k));
+    const std::uint8_t mirrored = select(r.result.outputs.tail(k));
+    std::cout << "advisory " << advisory::action_name(action) << " there, "
+              << advisory::action_name(mirrored) << " at the mirror (not "
+              << advisory::action_name(offline::verify::mirror_action(action)) << ")\n";
+  }
+  return rows;
 }
 
-// A property over encounter states on a blob's integer network, as the runtime engine computes
-// it: the witness is a state that the observation builder and the engine confirm.
+// A property over encounter states (--state), or the mirror symmetry over a region of them
+// (--mirror), on a blob's integer network as the runtime engine computes it: the witness is a
+// state that the observation builder and the engine confirm.
 void verify_blob_states(const VerifyArgs& a) {
-  if (a.mirror) {
-    throw std::invalid_argument(
-        "--mirror decides the float network only; the mirror symmetry of a blob's integer "
-        "network is not implemented (drop --pubkey and verify the blob's .fmlp)");
-  }
   const mlp::KernelOps& kernel = choose_kernel("");
   BlobUnderProof blob = open_for_proof(offline::read_file(a.model),
                                        offline::read_public_key(a.pubkey), kernel, a.model);
   const mlp::ModelView& view = blob.view;
   const offline::verify::StateProperty property =
-      offline::verify::to_state_property(offline::verify::read_vnnlib(a.property));
+      offline::verify::to_state_property(offline::verify::read_vnnlib(a.property, a.mirror));
   std::cout << "blob " << a.model << ": " << view.layers[0].inputs << " inputs, " << view.num_layers
             << " weight layers, " << view.layers[view.num_layers - 1].outputs << " outputs, "
             << offline::to_string(view.precision) << ", armed on kernel "
             << mlp::to_string(kernel.id) << "\n";
   print_state_property(a, property);
   const offline::verify::StateVerifyResult r =
-      prove_state(blob, property, a.timeout, a.samples, a.threads);
-  nlohmann::json report = {
-      {"network", "blob"}, {"precision", offline::to_string(view.precision)}, {"over", "state"}};
+      a.mirror ? prove_symmetry(blob, property, a.timeout, a.samples, a.threads)
+               : prove_state(blob, property, a.timeout, a.samples, a.threads);
+  nlohmann::json report = {{"network", "blob"},
+                           {"precision", offline::to_string(view.precision)},
+                           {"over", a.mirror ? "mirror" : "state"}};
   if (r.result.verdict == offline::verify::Verdict::kViolated) {
-    report_witness(state_witness(r), report);
+    report_witness(state_witness(a, r,
+                                 [&view](const Eigen::VectorXf& q) {
+                                   return static_cast<std::uint8_t>(mlp::select_output(
+                                       std::span<const float>(q.data(), q.size()), view.rule));
+                                 }),
+                   report);
   }
   finish(a, r.result, report,
          "the observation builder and the runtime engine on the verified blob");
 }
 
-// A property over encounter states (--state), or the mirror symmetry over a region of them
-// (--mirror), for a float network: the witness is a state, shown with its observation.
+// The same for a float network, evaluated by the plain evaluator.
 void verify_encounter_states(const VerifyArgs& a) {
   if (!a.pubkey.empty()) {
     verify_blob_states(a);
@@ -234,19 +255,11 @@ void verify_encounter_states(const VerifyArgs& a) {
                : offline::verify::verify_state(model, property, options, a.samples);
   nlohmann::json report = {{"network", "float"}, {"over", a.mirror ? "mirror" : "state"}};
   if (r.result.verdict == offline::verify::Verdict::kViolated) {
-    std::vector<WitnessRow> rows = state_witness(r);
-    if (a.mirror) {
-      const Eigen::VectorXd y = to_double(r.result.outputs);
-      const Eigen::Index k = model.output_dim();
-      rows.back() = {"outputs there:              ", "y", "reported_output", y.head(k)};
-      rows.push_back({"outputs at the mirror:      ", "y'", "mirrored_output", y.tail(k)});
-      const auto action = static_cast<std::uint8_t>(model.select(r.result.outputs.head(k)));
-      const auto mirrored = static_cast<std::uint8_t>(model.select(r.result.outputs.tail(k)));
-      std::cout << "advisory " << advisory::action_name(action) << " there, "
-                << advisory::action_name(mirrored) << " at the mirror (not "
-                << advisory::action_name(offline::verify::mirror_action(action)) << ")\n";
-    }
-    report_witness(rows, report);
+    report_witness(state_witness(a, r,
+                                 [&model](const Eigen::VectorXf& q) {
+                                   return static_cast<std::uint8_t>(model.select(q));
+                                 }),
+                   report);
   }
   finish(a, r.result, report, "the observation builder and the plain evaluator");
 }
@@ -282,7 +295,7 @@ void add_verify_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--pubkey", a->pubkey,
                   "Public key of a blob (PREFIX.pub): verify the integer network the runtime "
-                  "engine computes (with --state too)")
+                  "engine computes (with --state and --mirror too)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--property", a->property, "VNN-LIB property (its asserts: the unsafe set)")
       ->required()

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "offline/verify/state_verifier.h"
+#include "offline/verify/symmetry.h"
 #include "runtime/core/mlp/dispatch.h"
 #include "runtime/core/mlp/engine.h"
 #include "tools/harness/random_network.h"
@@ -19,7 +20,7 @@ namespace acas::offline::verify {
 namespace {
 
 // A random network over the observation, its inputs normalised over each feature's range as a
-// trained model's are, armed on the fastest kernel here.
+// trained model's are (symmetric for the mirror's features), armed on the fastest kernel here.
 struct ObservationBlob {
   explicit ObservationBlob(offline::QuantizedModel m) : model(std::move(m)) {
     for (std::size_t i = 0; i < obs::kFeatureCount; ++i) {
@@ -41,6 +42,16 @@ struct ObservationBlob {
     std::vector<float> q(2);
     EXPECT_EQ(engine.infer(o, 1, q), mlp::EngineStatus::kOk);
     return static_cast<double>(q[0]) - static_cast<double>(q[1]);
+  }
+  // The engine's outputs at the builder's observation of s.
+  std::vector<float> outputs(const State& s, const advisory::AdvisoryState& a) {
+    const auto o = observe(s, a);
+    std::vector<float> q(model.output_dim());
+    EXPECT_EQ(engine.infer(o, 1, q), mlp::EngineStatus::kOk);
+    return q;
+  }
+  std::uint8_t advisory_at(const State& s, const advisory::AdvisoryState& a) {
+    return static_cast<std::uint8_t>(mlp::select_output(outputs(s, a), view.rule));
   }
   offline::QuantizedModel model;
   mlp::ModelView view;
@@ -157,6 +168,70 @@ TEST(StateIntegerVerifier, RefusesANetworkNotOverTheObservation) {
   StateProperty p = head_on(0.0);
   p.outputs = 3;
   EXPECT_THROW(verify_state_integer(blob.view, blob.engine, p, {}), std::invalid_argument);
+}
+
+// The ownship north at 250 - 300 ft/s, an intruder 1,000 - 5,000 ft ahead, 200 - 2,000 ft to the
+// right, on any heading within 100 ft/s of head-on.
+std::vector<Box> right_of_track() {
+  return {{(Eigen::VectorXd(kStateCount) << 250, 0, 0, 1000, 200, -50, -300, -100, 0).finished(),
+           (Eigen::VectorXd(kStateCount) << 300, 0, 0, 5000, 2000, 50, -200, 100, 0).finished()}};
+}
+
+// The integer pair computes, bit for bit, the network at the observation and at the mirrored
+// state's observation: the quantization of a negated feature is the negated quantization.
+TEST(StateIntegerVerifier, TheIntegerPairIsTheNetworkAtBothStates) {
+  for (const bool wide : {false, true}) {
+    ObservationBlob blob(wide ? harness::random_network16({25, 12, 12, 9}, 5)
+                              : harness::random_network({25, 12, 12, 9}, 5));
+    ObservationBlob pair(mirrored_pair(blob.view));
+    const advisory::AdvisoryState a(3, 4, 1, -1);  // CLEAR-LEFT for 4 s
+    std::mt19937_64 rng(3);
+    const std::vector<Box> region = right_of_track();
+    const Box& box = region.front();
+    for (int n = 0; n < 200; ++n) {
+      State s{};
+      for (std::size_t i = 0; i < kStateCount; ++i) {
+        const auto k = static_cast<Eigen::Index>(i);
+        s[i] =
+            static_cast<float>(std::uniform_real_distribution<double>(box.lo(k), box.hi(k))(rng));
+      }
+      std::vector<float> both = blob.outputs(s, a);
+      const std::vector<float> m = blob.outputs(mirror(s), mirror(a));
+      both.insert(both.end(), m.begin(), m.end());
+      EXPECT_EQ(pair.outputs(s, a), both);
+    }
+  }
+}
+
+// A random network is no mirror of itself: violated, with a state where the engine's advisory
+// mirrored is not the mirrored state's. With COC's output raised far above the others it wins at
+// both states everywhere, and the symmetry holds.
+TEST(StateIntegerVerifier, DecidesTheMirrorOnTheIntegerNetwork) {
+  ObservationBlob blob(harness::random_network({25, 12, 12, 9}, 6));
+  const StateVerifyResult r =
+      verify_symmetry_integer(blob.view, blob.engine, right_of_track(), {}, {10.0, 2});
+  ASSERT_EQ(r.result.verdict, Verdict::kViolated) << r.result.reason;
+  State s{};
+  for (std::size_t i = 0; i < kStateCount; ++i) {
+    s[i] = r.result.counterexample(static_cast<Eigen::Index>(i));
+  }
+  EXPECT_TRUE(inside(right_of_track().front(), r.result.counterexample));
+  EXPECT_NE(blob.advisory_at(mirror(s), {}), mirror_action(blob.advisory_at(s, {})));
+
+  offline::QuantizedModel coc = harness::random_network({25, 12, 12, 9}, 6);
+  coc.layers.back().out_offset[advisory::kClearOfConflict] = 1.0e4F;
+  ObservationBlob clear(std::move(coc));
+  const StateVerifyResult holds =
+      verify_symmetry_integer(clear.view, clear.engine, right_of_track(), {}, {10.0, 2});
+  EXPECT_EQ(holds.result.verdict, Verdict::kHolds) << holds.result.reason;
+}
+
+TEST(StateIntegerVerifier, RefusesTheMirrorOfANormalisationThatIsNotSymmetric) {
+  offline::QuantizedModel m = harness::random_network({25, 8, 9}, 7);
+  ObservationBlob blob(std::move(m));
+  blob.model.input_mean[obs::kRelY] = 10.0F;
+  blob.view = blob.model.view();
+  EXPECT_THROW(mirrored_pair(blob.view), std::invalid_argument);
 }
 
 }  // namespace
