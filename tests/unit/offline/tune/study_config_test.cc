@@ -182,8 +182,11 @@ TEST(StudyConfigTest, GateConstraintsAreAskedFor) {
             std::string::npos);
 }
 
-// The campaign again, with the 5 s look-ahead, the gate-aware proposer and ACAS Xu's bars as its
-// gates; the rest as configs/tune-campaign.json.
+// The campaign again, with the 5 s look-ahead, the gate-aware proposer and ACAS Xu's P(Alert)
+// and P(Reversal) as gates; the rest as configs/tune-campaign.json. Its risk-ratio gate stays the
+// paper's tuned DQN's 0.22: on the study's 10,000 encounters without a nominal NMAC, the upper
+// limit at zero induced NMACs is already 0.13 (Wilson, schemas/metrics.md), so ACAS Xu's 0.09 is
+// out of any policy's reach there; the held-out set's 25,000 decide it.
 TEST(StudyConfigTest, TheLookAheadCampaignLoads) {
   const std::filesystem::path dir = ACAS_CONFIGS_DIR;
   const auto load = [&](const char* name) {
@@ -193,7 +196,7 @@ TEST(StudyConfigTest, TheLookAheadCampaignLoads) {
   const StudyConfig c = load("tune-campaign-lookahead.json");
   EXPECT_EQ(c.evaluation.lookahead_s, 5);
   EXPECT_TRUE(c.gate_constraints);
-  EXPECT_EQ(c.gates.max_risk_ratio, 0.09);
+  EXPECT_EQ(c.gates.max_risk_ratio, 0.22);
   EXPECT_EQ(c.gates.max_p_alert, 0.1946);
   EXPECT_EQ(c.gates.max_p_reversal, 0.0029);
   EXPECT_EQ(c.gates.min_action_agreement, 0.999);
