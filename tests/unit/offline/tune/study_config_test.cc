@@ -182,11 +182,11 @@ TEST(StudyConfigTest, GateConstraintsAreAskedFor) {
             std::string::npos);
 }
 
-// The campaign again, with the 5 s look-ahead, the gate-aware proposer and ACAS Xu's P(Alert)
-// and P(Reversal) as gates; the rest as configs/tune-campaign.json. Its risk-ratio gate stays the
-// paper's tuned DQN's 0.22: on the study's 10,000 encounters without a nominal NMAC, the upper
-// limit at zero induced NMACs is already 0.13 (Wilson, schemas/metrics.md), so ACAS Xu's 0.09 is
-// out of any policy's reach there; the held-out set's 25,000 decide it.
+// The campaign again, with the 5 s look-ahead, the gate-aware proposer and ACAS Xu's bars as its
+// gates, on a set three times as large; the rest as configs/tune-campaign.json. The set is larger
+// so that ACAS Xu's risk ratio can be passed at all: at zero induced NMACs among the 10,000
+// encounters without a nominal NMAC of a 20,000 set, the upper limit is already 0.13 (Wilson,
+// schemas/metrics.md); among 30,000 it is 0.043.
 TEST(StudyConfigTest, TheLookAheadCampaignLoads) {
   const std::filesystem::path dir = ACAS_CONFIGS_DIR;
   const auto load = [&](const char* name) {
@@ -195,8 +195,9 @@ TEST(StudyConfigTest, TheLookAheadCampaignLoads) {
   const StudyConfig base = load("tune-campaign.json");
   const StudyConfig c = load("tune-campaign-lookahead.json");
   EXPECT_EQ(c.evaluation.lookahead_s, 5);
+  EXPECT_EQ(c.evaluation.count, 3 * base.evaluation.count);
   EXPECT_TRUE(c.gate_constraints);
-  EXPECT_EQ(c.gates.max_risk_ratio, 0.22);
+  EXPECT_EQ(c.gates.max_risk_ratio, 0.09);
   EXPECT_EQ(c.gates.max_p_alert, 0.1946);
   EXPECT_EQ(c.gates.max_p_reversal, 0.0029);
   EXPECT_EQ(c.gates.min_action_agreement, 0.999);
@@ -204,6 +205,7 @@ TEST(StudyConfigTest, TheLookAheadCampaignLoads) {
   EXPECT_TRUE(c.gates.require_stable);
   json same = to_json(c);
   same["evaluation"].erase("lookahead_s");
+  same["evaluation"]["generate"]["count"] = base.evaluation.count;
   same["proposer"].erase("constraints");
   same["gates"] = to_json(base.gates);
   EXPECT_EQ(same, to_json(base));
