@@ -47,6 +47,12 @@ if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
       $<TARGET_EXISTS:acas_study_plot>)
   set_tests_properties(tune_export_test PROPERTIES LABELS "integration;offline" TIMEOUT 600)
 endif()
+# A study with a look-ahead, exported and certified with it (a tiny study through the CLI).
+if(ACAS_BUILD_OFFLINE AND NOT CMAKE_CROSSCOMPILING AND TARGET acas_study)
+  add_test(NAME tune_lookahead_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_lookahead_test.sh $<TARGET_FILE:acas>)
+  set_tests_properties(tune_lookahead_test PROPERTIES LABELS "integration;offline" TIMEOUT 300)
+endif()
 # The Slurm executor on a real one-node cluster that the script starts on localhost (Debian's
 # slurmctld, slurmd, munge, which the test command installs: tools/setup.sh --slurm). Skipped, and
 # shown as skipped, only when not root; missing packages or daemons that do not start fail it.

@@ -14,9 +14,3 @@ if(TARGET acas_study)
     ACAS_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
 endif()
 
-# A study with a look-ahead, exported and certified with it (a tiny study through the CLI).
-if(TARGET acas_study AND TARGET acas AND NOT CMAKE_CROSSCOMPILING)
-  add_test(NAME tune_lookahead_test
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_lookahead_test.sh $<TARGET_FILE:acas>)
-  set_tests_properties(tune_lookahead_test PROPERTIES LABELS "integration;offline" TIMEOUT 300)
-endif()

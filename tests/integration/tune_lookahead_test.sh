@@ -12,7 +12,7 @@ work=$(mktemp -d)
 trap 'rm -rf "${work}"' EXIT
 fail() { echo "tune_lookahead_test: $*" >&2; exit 1; }
 
-cp "$(dirname "$0")/../../../data/tune/train-tiny.json" "${work}/train.json"
+cp "$(dirname "$0")/../data/tune/train-tiny.json" "${work}/train.json"
 cat > "${work}/tune.json" <<'JSON'
 {
   "seed": 5, "training": "train.json",
