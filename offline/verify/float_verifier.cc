@@ -147,9 +147,9 @@ class Search {
       if (width <= narrowest(box.lo(i), box.hi(i), widths_[region](i))) {
         continue;
       }
-      // An unrefuted constraint in a box whose bounds are tight everywhere else still narrows
-      // when split along an input it ignores; the width term keeps every input in play.
-      const double score = (std::abs(best_row(i)) + 1e-9) * width;
+      // On ACAS Xu property 4 the slope alone left one input at its full range while the
+      // others were split to the float resolution.
+      const double score = split_weight(best_row(i), r.live_influence(i), width);
       if (score > best) {
         best = score;
         o.split = i;

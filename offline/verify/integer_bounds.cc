@@ -379,7 +379,7 @@ class IntegerBounds::Impl {
     for (const Conjunction& term : unsafe_) {
       bool unmet = false;
       double term_gap = -std::numeric_limits<double>::infinity();
-      Eigen::RowVectorXd term_row;
+      Eigen::RowVectorXd term_row, term_influence;
       Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(static_cast<Eigen::Index>(inputs_) + 1);
       for (const LinearConstraint& c : term) {
         const OutputForm& f = forms[static_cast<std::size_t>(row)];
@@ -395,6 +395,7 @@ class IntegerBounds::Impl {
         if (deep_gap > term_gap) {
           term_gap = deep_gap;
           term_row = fn;
+          term_influence = deep.influence.row(row);
         }
         ++row;
       }
@@ -402,6 +403,7 @@ class IntegerBounds::Impl {
         best_gap = term_gap;
         out.safe = false;
         out.split_row = term_row;
+        out.split_influence = term_influence;
         out.corner_row = sum;
       }
     }

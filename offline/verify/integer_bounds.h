@@ -37,6 +37,7 @@ struct IntBox {
 struct IntegerOutcome {
   bool safe = true;
   Eigen::RowVectorXd split_row, corner_row;
+  Eigen::RowVectorXd split_influence;  // the split row's LinearLowerBounds::influence
 };
 
 class IntegerBounds {

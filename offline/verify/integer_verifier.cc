@@ -106,7 +106,9 @@ class IntegerSearch {
       return true;
     }
     if (points(box) <= kSubstitutedPoints) {
-      split(std::move(box), bounds_.first_layer_weights(), parts);
+      // The first layer's weights are their own influence: no relaxation cuts a path there.
+      const Eigen::RowVectorXd& weights = bounds_.first_layer_weights();
+      split(std::move(box), weights, weights.cwiseAbs(), parts);
       return false;
     }
     const IntegerOutcome o = bounds_.refuted(box);
@@ -116,7 +118,7 @@ class IntegerSearch {
     if (evaluate(corner(o.corner_row, box), box.region)) {
       return true;
     }
-    split(std::move(box), o.split_row, parts);
+    split(std::move(box), o.split_row, o.split_influence, parts);
     return false;
   }
 
@@ -232,14 +234,15 @@ class IntegerSearch {
   }
 
   // Halves the box along the input whose width weighs most in the live constraint's bound
-  // (|coefficient| x width); the search goes on first into the half where that bound dips lower.
-  void split(IntBox box, const Eigen::RowVectorXd& row, std::vector<IntBox>& parts) const {
+  // (split_weight); the search goes on first into the half where that bound dips lower.
+  void split(IntBox box, const Eigen::RowVectorXd& row, const Eigen::RowVectorXd& influence,
+             std::vector<IntBox>& parts) const {
     std::size_t widest = 0;
     double best = -1.0;
     for (std::size_t i = 0; i < inputs_; ++i) {
-      // The width term keeps every input in play where the bound ignores some.
-      const double score = (std::abs(row(static_cast<Eigen::Index>(i))) + 1e-9) *
-                           static_cast<double>(box.hi[i] - box.lo[i]);
+      const auto k = static_cast<Eigen::Index>(i);
+      const double score =
+          split_weight(row(k), influence(k), static_cast<double>(box.hi[i] - box.lo[i]));
       if (box.hi[i] > box.lo[i] && score > best) {
         best = score;
         widest = i;

@@ -4,18 +4,14 @@
 #include <cmath>
 
 namespace acas::offline::verify {
-namespace {
-
-// gamma_n = n u / (1 - n u), Higham's bound of the relative error of an n-term sum of products
-// in floating point with unit roundoff u, for every order of summation. u is 8 double roundoffs:
-// a substitution's products, its relaxation slopes and the concretisation each round once more
-// than a plain evaluation does (offline/verify/README.md, "Soundness").
-double gamma(Eigen::Index n) {
+double rounding_gamma(Eigen::Index n) {
   const double nu = static_cast<double>(n) * std::ldexp(1.0, -50);
   return nu / (1.0 - nu);
 }
 
-}  // namespace
+double split_weight(double slope, double influence, double width) {
+  return (std::sqrt(std::abs(slope) * influence) + 1e-9) * width;
+}
 
 double minimum(const Eigen::RowVectorXd& f, const Box& box) {
   const Eigen::Index d = f.size() - 1;
@@ -96,8 +92,9 @@ LinearLowerBounds NetworkBounds::substitute(Eigen::MatrixXd a, std::size_t k, bo
   out.functions.leftCols(inputs_) = a;
   out.functions.col(inputs_) = constant;
   const Eigen::VectorXd x_magnitude = box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs());
-  out.margin = gamma(widest_ + 2) * static_cast<double>(k + 2) *
+  out.margin = rounding_gamma(widest_ + 2) * static_cast<double>(k + 2) *
                (magnitude * x_magnitude + constant_magnitude + constant.cwiseAbs());
+  out.influence = std::move(magnitude);
   return out;
 }
 

@@ -50,6 +50,12 @@ struct AffineLayer {
 struct LinearLowerBounds {
   LinearFunctions functions;
   Eigen::VectorXd margin;
+  // Per row and input, the sum over the paths from that input of the products of the weights'
+  // magnitudes and the relaxations' larger slopes: an estimate of how much the input can move
+  // the row's value in the box (ReluVal's gradient interval, in magnitude, with the slopes for
+  // the ReLUs' derivatives), where `functions`' slope may be small because the relaxations'
+  // lower sides cut the paths. It guides the split; no bound rests on it.
+  Eigen::MatrixXd influence;
 };
 
 class NetworkBounds {
@@ -85,6 +91,19 @@ class NetworkBounds {
   Eigen::Index outputs_ = 0;
   Eigen::Index widest_ = 0;
 };
+
+// gamma_n = n u / (1 - n u), Higham's bound of the relative error of an n-term sum of products
+// in floating point with unit roundoff u, for every order of summation. u is 8 double roundoffs:
+// a substitution's products, its relaxation slopes and the concretisation each round once more
+// than a plain evaluation does (offline/verify/README.md, "Soundness").
+double rounding_gamma(Eigen::Index n);
+
+// How much bisecting an input of width `width` promises to tighten a bound with slope `slope`
+// and influence `influence` there (LinearLowerBounds::influence): their geometric mean times the
+// width. The slope alone misses an input whose paths the relaxations' lower sides cut; the
+// influence alone over-splits inputs whose paths cancel (offline/verify/README.md, "Method").
+// The small constant keeps an input that neither sees in play.
+double split_weight(double slope, double influence, double width);
 
 // min and max over the box of f . [x; 1], and a corner where the minimum is reached.
 double minimum(const Eigen::RowVectorXd& f, const Box& box);

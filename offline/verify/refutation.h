@@ -22,6 +22,8 @@ struct Refutation {
   // The lower bound of the live constraint nearest to refutation: its slopes say which input
   // weighs most, and toward which end it dips.
   Eigen::RowVectorXd live_row;
+  // The same constraint's influence of each input (LinearLowerBounds::influence).
+  Eigen::RowVectorXd live_influence;
 };
 
 // `rows` is constraint_rows(unsafe, ...); `box` in the network's normalised inputs.

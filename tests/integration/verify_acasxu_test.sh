@@ -31,7 +31,7 @@ check() {
 }
 
 props="${root}/data/properties/acasxu"
-for k in 1 2 3 5 6; do
+for k in 1 2 3 4 5 6; do
   check 1_1 "${props}/prop_${k}.vnnlib" holds
 done
 for k in 1 3 4 9; do
