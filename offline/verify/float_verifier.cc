@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "offline/common/eigen_threads.h"
 #include "offline/verify/network_bounds.h"
 #include "offline/verify/refutation.h"
 #include "offline/verify/shared_search.h"
@@ -193,12 +194,9 @@ VerifyResult verify_float(const FloatMlp& model, const Property& property,
                                 " outputs; the network has " + std::to_string(model.input_dim()) +
                                 " and " + std::to_string(model.output_dim()));
   }
-  // The search's own threads share the cores; Eigen's products stay on the calling thread.
-  const int eigen_threads = Eigen::nbThreads();
-  Eigen::setNbThreads(1);
-  VerifyResult result = Search(model, property, options).run();
-  Eigen::setNbThreads(eigen_threads);
-  return result;
+  // The search's own threads share the cores.
+  const SingleThreadedEigen single_threaded;
+  return Search(model, property, options).run();
 }
 
 }  // namespace acas::offline::verify

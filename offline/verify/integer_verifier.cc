@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "offline/common/eigen_threads.h"
 #include "offline/verify/shared_search.h"
 
 namespace acas::offline::verify {
@@ -298,11 +299,8 @@ IntegerVerifyResult verify_integer(const mlp::ModelView& view, mlp::Engine& engi
         "and an offset per output");
   }
   // The bounds' small products are quicker on the calling thread than shared out by Eigen.
-  const int eigen_threads = Eigen::nbThreads();
-  Eigen::setNbThreads(1);
-  IntegerVerifyResult result = IntegerSearch(view, engine, property, units, options).run();
-  Eigen::setNbThreads(eigen_threads);
-  return result;
+  const SingleThreadedEigen single_threaded;
+  return IntegerSearch(view, engine, property, units, options).run();
 }
 
 }  // namespace acas::offline::verify

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "offline/common/eigen_threads.h"
 #include "offline/verify/integer_bounds.h"
 #include "offline/verify/network_bounds.h"
 #include "offline/verify/refutation.h"
@@ -244,11 +245,9 @@ StateVerifyResult search_states(const StateSearch& search, const VerifyOptions& 
     return false;
   };
   if (r.verdict != Verdict::kViolated) {
-    // The search's own threads share the cores; Eigen's products stay on each of them.
-    const int eigen_threads = Eigen::nbThreads();
-    Eigen::setNbThreads(1);
+    // The search's own threads share the cores.
+    const SingleThreadedEigen single_threaded;
     const bool timed_out = search_shared(std::move(roots), options.threads, deadline, step);
-    Eigen::setNbThreads(eigen_threads);
     if (timed_out && r.verdict != Verdict::kViolated) {
       r.reason = "the time limit of " + std::to_string(options.timeout_seconds) + " s ran out";
     }
