@@ -106,9 +106,9 @@ void cross_check(ObservationBlob& blob, Decided& decided) {
   for (int k = -2; k <= 4; ++k) {
     const double threshold = top + k * step;
     const StateProperty p = head_on(threshold);
-    const StateVerifyResult r = verify_state_integer(blob.view, blob.engine, p, {2.0, 1});
+    const StateVerifyResult r = verify_state_integer(blob.view, blob.engine, p, {60.0, 1});
     // Shared among three threads, the same answer where both decide; a witness of its own.
-    const StateVerifyResult shared = verify_state_integer(blob.view, blob.engine, p, {2.0, 3});
+    const StateVerifyResult shared = verify_state_integer(blob.view, blob.engine, p, {60.0, 3});
     if (shared.result.verdict != Verdict::kUnknown && r.result.verdict != Verdict::kUnknown) {
       EXPECT_EQ(shared.result.verdict, r.result.verdict) << "at " << threshold;
     }
@@ -142,7 +142,8 @@ void cross_check(ObservationBlob& blob, Decided& decided) {
 }
 
 // Here all 14 thresholds of two seeds are decided: 7 hold and 7 are violated (int8), 4 and 10
-// (int16); the 2 s limits leave room for a loaded machine.
+// (int16), in about 0.1 s each on the dev build; the 60 s limits are for the sanitizer build on a
+// loaded machine (20 - 30x slower), where 2 s left half of them unknown.
 TEST(StateIntegerVerifier, AgreesWithSampledStatesInt8) {
   Decided decided;
   for (std::uint64_t seed = 2; seed <= 3; ++seed) {
